@@ -1,0 +1,297 @@
+//! Boundary conditions imposed through the characteristics.
+//!
+//! At a subsonic boundary one characteristic leaves the domain and one
+//! enters. The boundary state u_b keeps the outgoing information of the
+//! interior trace u_i: it lies on the integral curve, through u_i, of the
+//! right eigenvector r_in = (1, λ_in) of the incoming family (along which the
+//! outgoing generalised Riemann invariant is constant). That curve,
+//!
+//!   dQ/dA = λ_in(A, Q),
+//!
+//! is followed with RK4 until the prescribed quantity (Q or p) is met; the
+//! boundary flux is F(u_b). Only the model's eigenvalues and pressure are
+//! used, so this works for any tube law and closure, and for α ≠ 1 where no
+//! closed-form Riemann invariants exist.
+
+use std::sync::Arc;
+
+use crate::Real;
+use crate::dg::{BoundaryFlux, Side};
+use crate::error::NumericsError;
+use crate::flux::NumericalFlux;
+use crate::law::State;
+use crate::model::Model;
+
+/// A prescribed function of time.
+#[derive(Clone)]
+pub enum Waveform<T> {
+    /// A constant value.
+    Constant(T),
+    /// Any function of t.
+    Function(Arc<dyn Fn(T) -> T + Send + Sync>),
+}
+
+impl<T: Real> Waveform<T> {
+    /// A waveform from a closure.
+    pub fn function(f: impl Fn(T) -> T + Send + Sync + 'static) -> Self {
+        Self::Function(Arc::new(f))
+    }
+    /// Value at t.
+    pub fn at(&self, t: T) -> T {
+        match self {
+            Self::Constant(c) => *c,
+            Self::Function(f) => f(t),
+        }
+    }
+}
+
+impl<T: core::fmt::Debug> core::fmt::Debug for Waveform<T> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Constant(c) => write!(f, "Constant({c:?})"),
+            Self::Function(_) => write!(f, "Function(..)"),
+        }
+    }
+}
+
+impl<T> From<T> for Waveform<T> {
+    fn from(c: T) -> Self {
+        Self::Constant(c)
+    }
+}
+
+/// What is prescribed at one end of a vessel.
+#[derive(Clone)]
+pub enum BoundaryCondition<T> {
+    /// Volumetric flow rate Q(t) (positive in +z), at either end.
+    Flow(Waveform<T>),
+    /// Flow given by the peak velocity v(t) of a Poiseuille profile:
+    /// Q = A0 v / 2 with A0 the reference area at that end.
+    PoiseuillePeakVelocity(Waveform<T>),
+    /// Pressure p(t) (for the extended model the total p = p1 + p2).
+    /// The paper's zero-stress outlet is `Pressure(0.0.into())`.
+    Pressure(Waveform<T>),
+    /// Transparent boundary: no incoming wave (u_b = u_i).
+    NonReflecting,
+    /// A given exterior state u_ext(t), imposed weakly through the numerical
+    /// flux F*(u_ext, u_i) (for manufactured solutions and nesting).
+    ExteriorState(Arc<dyn Fn(T) -> State<T> + Send + Sync>),
+}
+
+impl<T: core::fmt::Debug> core::fmt::Debug for BoundaryCondition<T> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Flow(w) => write!(f, "Flow({w:?})"),
+            Self::PoiseuillePeakVelocity(w) => write!(f, "PoiseuillePeakVelocity({w:?})"),
+            Self::Pressure(w) => write!(f, "Pressure({w:?})"),
+            Self::NonReflecting => write!(f, "NonReflecting"),
+            Self::ExteriorState(_) => write!(f, "ExteriorState(..)"),
+        }
+    }
+}
+
+impl<T: Real> BoundaryCondition<T> {
+    /// Constant or time-dependent flow rate.
+    pub fn flow(q: impl Into<Waveform<T>>) -> Self {
+        Self::Flow(q.into())
+    }
+    /// Constant or time-dependent pressure.
+    pub fn pressure(p: impl Into<Waveform<T>>) -> Self {
+        Self::Pressure(p.into())
+    }
+    /// Poiseuille inflow of the given peak velocity.
+    pub fn poiseuille_peak_velocity(v: impl Into<Waveform<T>>) -> Self {
+        Self::PoiseuillePeakVelocity(v.into())
+    }
+    /// Exterior state for weak imposition.
+    pub fn exterior_state(f: impl Fn(T) -> State<T> + Send + Sync + 'static) -> Self {
+        Self::ExteriorState(Arc::new(f))
+    }
+}
+
+/// RK4 substeps used to follow an integral curve.
+const CURVE_STEPS: usize = 8;
+/// Newton iterations allowed for a pressure condition.
+const NEWTON_ITERATIONS: usize = 50;
+
+fn fail<T: Real>(side: Side, t: T, z: T, reason: impl Into<String>) -> NumericsError {
+    let _ = side;
+    NumericsError::Boundary {
+        t: t.as_f64(),
+        z: z.as_f64(),
+        reason: reason.into(),
+    }
+}
+
+/// Incoming-family eigenvalue at a boundary: λ+ enters at the left end,
+/// λ- at the right end.
+#[inline]
+fn incoming<T: Real, M: Model<T>>(model: &M, side: Side, u: &State<T>, p: &M::Point) -> T {
+    let l = model.eigenvalues(u, p);
+    match side {
+        Side::Left => l[1],
+        Side::Right => l[0],
+    }
+}
+
+/// Follows dA/dQ = 1/λ_in from `start` to Q = q.
+fn curve_to_flow<T: Real, M: Model<T>>(
+    model: &M,
+    side: Side,
+    start: &State<T>,
+    q: T,
+    p: &M::Point,
+) -> State<T> {
+    let h = (q - start[1]) / T::of_usize(CURVE_STEPS);
+    let half = T::of(0.5);
+    let rate = |a: T, q: T| T::one() / incoming(model, side, &State::new(a, q), p);
+    let (mut a, mut qq) = (start[0], start[1]);
+    for _ in 0..CURVE_STEPS {
+        let k1 = rate(a, qq);
+        let k2 = rate(a + half * h * k1, qq + half * h);
+        let k3 = rate(a + half * h * k2, qq + half * h);
+        let k4 = rate(a + h * k3, qq + h);
+        a += h / T::of(6.0) * (k1 + T::of(2.0) * (k2 + k3) + k4);
+        qq += h;
+    }
+    State::new(a, q)
+}
+
+/// Follows dQ/dA = λ_in from `start` to area `a`.
+fn curve_to_area<T: Real, M: Model<T>>(
+    model: &M,
+    side: Side,
+    start: &State<T>,
+    a: T,
+    p: &M::Point,
+) -> State<T> {
+    let h = (a - start[0]) / T::of_usize(CURVE_STEPS);
+    let half = T::of(0.5);
+    let rate = |a: T, q: T| incoming(model, side, &State::new(a, q), p);
+    let (mut aa, mut q) = (start[0], start[1]);
+    for _ in 0..CURVE_STEPS {
+        let k1 = rate(aa, q);
+        let k2 = rate(aa + half * h, q + half * h * k1);
+        let k3 = rate(aa + half * h, q + half * h * k2);
+        let k4 = rate(aa + h, q + h * k3);
+        q += h / T::of(6.0) * (k1 + T::of(2.0) * (k2 + k3) + k4);
+        aa += h;
+    }
+    State::new(a, q)
+}
+
+impl<T: Real> BoundaryCondition<T> {
+    /// The boundary state u_b for the interior trace `interior` (see the
+    /// module docs). For [`BoundaryCondition::ExteriorState`] it is the
+    /// exterior state.
+    pub fn boundary_state<M: Model<T>>(
+        &self,
+        model: &M,
+        side: Side,
+        t: T,
+        interior: &State<T>,
+        p: &M::Point,
+    ) -> Result<State<T>, NumericsError> {
+        let z = match side {
+            Side::Left => T::zero(),
+            Side::Right => model.length(),
+        };
+        let check_subsonic = || {
+            let [lm, lp] = model.eigenvalues(interior, p);
+            if lm < T::zero() && lp > T::zero() {
+                Ok(())
+            } else {
+                Err(fail(
+                    side,
+                    t,
+                    z,
+                    format!(
+                        "flow is not subsonic at the boundary (eigenvalues {lm:e}, {lp:e}); \
+                         one condition cannot determine the state"
+                    ),
+                ))
+            }
+        };
+        let state = match self {
+            Self::NonReflecting => *interior,
+            Self::ExteriorState(f) => f(t),
+            Self::Flow(w) => {
+                check_subsonic()?;
+                curve_to_flow(model, side, interior, w.at(t), p)
+            }
+            Self::PoiseuillePeakVelocity(w) => {
+                check_subsonic()?;
+                let q = model.reference_area(p) * w.at(t) * T::of(0.5);
+                curve_to_flow(model, side, interior, q, p)
+            }
+            Self::Pressure(w) => {
+                check_subsonic()?;
+                let target = w.at(t);
+                let g = |u: &State<T>| model.pressure(u, p) - target;
+                let mut a = interior[0];
+                let mut u = *interior;
+                let mut converged = false;
+                for _ in 0..NEWTON_ITERATIONS {
+                    let [dpa, dpq] = model.pressure_gradient(&u, p);
+                    let slope = dpa + dpq * incoming(model, side, &u, p);
+                    let step = g(&u) / slope;
+                    let next = a - step;
+                    if !(next > T::zero() && next.is_finite()) {
+                        break;
+                    }
+                    a = next;
+                    u = curve_to_area(model, side, interior, a, p);
+                    if step.abs() <= T::of(4.0) * T::epsilon() * a {
+                        converged = true;
+                        break;
+                    }
+                }
+                if !converged {
+                    return Err(fail(
+                        side,
+                        t,
+                        z,
+                        format!("pressure {target:e} could not be reached from the interior state"),
+                    ));
+                }
+                u
+            }
+        };
+        if !model.is_admissible(&state, p) {
+            return Err(fail(
+                side,
+                t,
+                z,
+                format!(
+                    "boundary state {:?} is not admissible",
+                    [state[0], state[1]]
+                ),
+            ));
+        }
+        Ok(state)
+    }
+}
+
+impl<T: Real, M: Model<T>> BoundaryFlux<T, M> for BoundaryCondition<T> {
+    fn boundary_flux<F: NumericalFlux<T>>(
+        &self,
+        model: &M,
+        flux: &F,
+        side: Side,
+        t: T,
+        interior: &State<T>,
+        p: &M::Point,
+    ) -> Result<(State<T>, T), NumericsError> {
+        let ub = self.boundary_state(model, side, t, interior, p)?;
+        if let Self::ExteriorState(_) = self {
+            return Ok(match side {
+                Side::Left => flux.flux(model, &ub, interior, p),
+                Side::Right => flux.flux(model, interior, &ub, p),
+            });
+        }
+        let [a, b] = model.eigenvalues(&ub, p);
+        let [c, d] = model.eigenvalues(interior, p);
+        let speed = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
+        Ok((model.flux(&ub, p), speed))
+    }
+}

@@ -1,0 +1,350 @@
+//! The discontinuous Galerkin semi-discretisation (modal Legendre P^k).
+//!
+//! On each element I_e = [z_e, z_{e+1}] of width h the solution is
+//! u_h = Σ_j c_j φ_j(ξ), ξ = 2 (z - z_e)/h - 1, and for every test function
+//!
+//!   (h/(2j+1)) dc_j/dt = ∫ F(u_h) ∂z φ_j dz + ∫ S φ_j dz
+//!                        - F*_{e+1/2} φ_j(1) + F*_{e-1/2} φ_j(-1),
+//!
+//! with Gauss quadrature for the integrals, a [`NumericalFlux`] at interior
+//! interfaces and a [`BoundaryFlux`] at z = 0 and z = L. The operator knows
+//! a model only as a [`BalanceLaw`].
+//!
+//! Unknowns are stored flat, `[(e * (k+1) + j) * 2 + v]`, followed by four
+//! slots whose time derivatives are the boundary fluxes F*(0) and F*(L): a
+//! time integrator therefore accumulates ∫ F* dt consistently with the
+//! scheme (used for exact mass bookkeeping).
+
+use crate::Real;
+use crate::basis::ReferenceElement;
+use crate::error::NumericsError;
+use crate::flux::NumericalFlux;
+use crate::law::{BalanceLaw, State};
+use crate::mesh::Mesh;
+use crate::source::{ElementData, SourceDiscretization};
+use crate::time::SemiDiscretization;
+
+/// Which end of the domain.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// z = 0 (inlet).
+    Left,
+    /// z = L (outlet).
+    Right,
+}
+
+/// A boundary treatment: the flux through a domain end.
+pub trait BoundaryFlux<T: Real, L: BalanceLaw<T>> {
+    /// Flux in the +z direction through the boundary on `side` at time t,
+    /// given the interior trace, and the largest wave speed there.
+    fn boundary_flux<F: NumericalFlux<T>>(
+        &self,
+        law: &L,
+        flux: &F,
+        side: Side,
+        t: T,
+        interior: &State<T>,
+        p: &L::Point,
+    ) -> Result<(State<T>, T), NumericsError>;
+}
+
+/// Number of trailing bookkeeping slots (∫ F*(0) dt and ∫ F*(L) dt).
+pub const BOUNDARY_SLOTS: usize = 4;
+
+/// The DG operator L(t, u).
+#[derive(Debug, Clone)]
+pub struct DgOperator<T: Real, L: BalanceLaw<T>, F, S, B> {
+    law: L,
+    flux: F,
+    source: S,
+    left: B,
+    right: B,
+    mesh: Mesh<T>,
+    element: ReferenceElement<T>,
+    /// z at quadrature points, [e * nq + q].
+    z_quad: Vec<T>,
+    /// Coefficients at quadrature points, [e * nq + q].
+    points_quad: Vec<L::Point>,
+    /// Coefficients at the nodes.
+    points_node: Vec<L::Point>,
+    /// 2/h and h/2 per element.
+    inv_half_width: Vec<T>,
+    half_width: Vec<T>,
+    // scratch, sized at construction
+    left_trace: Vec<State<T>>,
+    right_trace: Vec<State<T>>,
+    interface_flux: Vec<State<T>>,
+    states: Vec<State<T>>,
+    gradients: Vec<State<T>>,
+    sources: Vec<State<T>>,
+}
+
+impl<T, L, F, S, B> DgOperator<T, L, F, S, B>
+where
+    T: Real,
+    L: BalanceLaw<T>,
+    F: NumericalFlux<T>,
+    S: SourceDiscretization<T, L>,
+    B: BoundaryFlux<T, L>,
+{
+    /// Assembles the operator: precomputes the law's coefficients at every
+    /// quadrature point and node.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        law: L,
+        flux: F,
+        source: S,
+        left: B,
+        right: B,
+        mesh: Mesh<T>,
+        degree: usize,
+        quadrature_points: usize,
+    ) -> Self {
+        let element = ReferenceElement::new(degree, quadrature_points);
+        let ne = mesh.elements();
+        let nq = element.points();
+        let mut z_quad = Vec::with_capacity(ne * nq);
+        let mut half_width = Vec::with_capacity(ne);
+        for e in 0..ne {
+            let h2 = mesh.width(e) * T::of(0.5);
+            half_width.push(h2);
+            let mid = mesh.nodes()[e] + h2;
+            for &xi in &element.nodes {
+                z_quad.push(mid + h2 * xi);
+            }
+        }
+        let points_quad = z_quad.iter().map(|&z| law.point(z)).collect();
+        let points_node = mesh.nodes().iter().map(|&z| law.point(z)).collect();
+        Self {
+            law,
+            flux,
+            source,
+            left,
+            right,
+            inv_half_width: half_width.iter().map(|&h| T::one() / h).collect(),
+            half_width,
+            z_quad,
+            points_quad,
+            points_node,
+            left_trace: vec![State::zeros(); ne],
+            right_trace: vec![State::zeros(); ne],
+            interface_flux: vec![State::zeros(); ne + 1],
+            states: vec![State::zeros(); nq],
+            gradients: vec![State::zeros(); nq],
+            sources: vec![State::zeros(); nq],
+            mesh,
+            element,
+        }
+    }
+
+    /// The balance law.
+    pub fn law(&self) -> &L {
+        &self.law
+    }
+    /// The mesh.
+    pub fn mesh(&self) -> &Mesh<T> {
+        &self.mesh
+    }
+    /// The reference element (degree, quadrature).
+    pub fn reference_element(&self) -> &ReferenceElement<T> {
+        &self.element
+    }
+    /// Quadrature-point coordinates, [e * nq + q].
+    pub fn quadrature_z(&self) -> &[T] {
+        &self.z_quad
+    }
+    /// Law coefficients at the quadrature points, [e * nq + q].
+    pub fn quadrature_points(&self) -> &[L::Point] {
+        &self.points_quad
+    }
+    /// The boundary treatments (left, right).
+    pub fn boundaries(&self) -> (&B, &B) {
+        (&self.left, &self.right)
+    }
+    /// Number of DG coefficients (without the bookkeeping slots).
+    pub fn coefficients(&self) -> usize {
+        self.mesh.elements() * self.element.modes() * 2
+    }
+
+    /// Value of the discrete solution in element e at reference coordinate ξ.
+    pub fn evaluate_in(&self, u: &[T], e: usize, xi: T) -> (State<T>, State<T>) {
+        let m = self.element.modes();
+        let (p, dp) = crate::basis::legendre(self.element.degree, xi.as_f64());
+        let mut v = State::zeros();
+        let mut d = State::zeros();
+        for j in 0..m {
+            let c = State::new(u[(e * m + j) * 2], u[(e * m + j) * 2 + 1]);
+            v += c * T::of(p[j]);
+            d += c * T::of(dp[j]);
+        }
+        (v, d * self.inv_half_width[e])
+    }
+
+    fn inadmissible(&self, t: T, z: T, u: &State<T>) -> NumericsError {
+        NumericsError::InadmissibleState {
+            t: t.as_f64(),
+            z: z.as_f64(),
+            state: [u[0].as_f64(), u[1].as_f64()],
+        }
+    }
+}
+
+impl<T, L, F, S, B> SemiDiscretization<T> for DgOperator<T, L, F, S, B>
+where
+    T: Real,
+    L: BalanceLaw<T>,
+    F: NumericalFlux<T>,
+    S: SourceDiscretization<T, L>,
+    B: BoundaryFlux<T, L>,
+{
+    fn len(&self) -> usize {
+        self.coefficients() + BOUNDARY_SLOTS
+    }
+
+    fn rhs(&mut self, t: T, u: &[T], du: &mut [T]) -> Result<T, NumericsError> {
+        let m = self.element.modes();
+        let nq = self.element.points();
+        let ne = self.mesh.elements();
+        let coef = |e: usize, j: usize| State::new(u[(e * m + j) * 2], u[(e * m + j) * 2 + 1]);
+
+        // Traces at both ends of every element.
+        for e in 0..ne {
+            let mut r = State::zeros();
+            let mut l = State::zeros();
+            for j in 0..m {
+                let c = coef(e, j);
+                r += c;
+                if j % 2 == 0 {
+                    l += c;
+                } else {
+                    l -= c;
+                }
+            }
+            self.left_trace[e] = l;
+            self.right_trace[e] = r;
+        }
+        let nodes = self.mesh.nodes();
+        for i in 0..=ne {
+            let bad = if i < ne
+                && !self
+                    .law
+                    .is_admissible(&self.left_trace[i], &self.points_node[i])
+            {
+                Some(self.left_trace[i])
+            } else if i > 0
+                && !self
+                    .law
+                    .is_admissible(&self.right_trace[i - 1], &self.points_node[i])
+            {
+                Some(self.right_trace[i - 1])
+            } else {
+                None
+            };
+            if let Some(b) = bad {
+                return Err(self.inadmissible(t, nodes[i], &b));
+            }
+        }
+
+        // Interface fluxes.
+        let mut max_speed = T::zero();
+        let (f0, s0) = self.left.boundary_flux(
+            &self.law,
+            &self.flux,
+            Side::Left,
+            t,
+            &self.left_trace[0],
+            &self.points_node[0],
+        )?;
+        self.interface_flux[0] = f0;
+        max_speed = max_speed.max(s0);
+        for i in 1..ne {
+            let (f, s) = self.flux.flux(
+                &self.law,
+                &self.right_trace[i - 1],
+                &self.left_trace[i],
+                &self.points_node[i],
+            );
+            self.interface_flux[i] = f;
+            max_speed = max_speed.max(s);
+        }
+        let (fl, sl) = self.right.boundary_flux(
+            &self.law,
+            &self.flux,
+            Side::Right,
+            t,
+            &self.right_trace[ne - 1],
+            &self.points_node[ne],
+        )?;
+        self.interface_flux[ne] = fl;
+        max_speed = max_speed.max(sl);
+
+        // Volume and source integrals, element by element.
+        let gradients = self.law.source_uses_gradient();
+        let e_ref = &self.element;
+        for e in 0..ne {
+            let jac = self.inv_half_width[e];
+            let pts = &self.points_quad[e * nq..(e + 1) * nq];
+            for q in 0..nq {
+                let row = q * m;
+                let mut v = State::zeros();
+                for j in 0..m {
+                    v += coef(e, j) * e_ref.phi[row + j];
+                }
+                if !self.law.is_admissible(&v, &pts[q]) {
+                    return Err(NumericsError::InadmissibleState {
+                        t: t.as_f64(),
+                        z: self.z_quad[e * nq + q].as_f64(),
+                        state: [v[0].as_f64(), v[1].as_f64()],
+                    });
+                }
+                self.states[q] = v;
+                if gradients {
+                    let mut d = State::zeros();
+                    for j in 0..m {
+                        d += coef(e, j) * e_ref.dphi[row + j];
+                    }
+                    self.gradients[q] = d * jac;
+                }
+            }
+            let data = ElementData {
+                t,
+                element: e,
+                z: &self.z_quad[e * nq..(e + 1) * nq],
+                states: &self.states,
+                gradients: &self.gradients,
+                points: pts,
+            };
+            self.source
+                .element_source(&self.law, &data, &mut self.sources);
+            let h2 = self.half_width[e];
+            let mut acc = [State::<T>::zeros(); crate::basis::MAX_DEGREE + 1];
+            for q in 0..nq {
+                let f = self.law.flux(&self.states[q], &pts[q]);
+                let s = self.sources[q] * h2;
+                let row = q * m;
+                for (j, a) in acc.iter_mut().enumerate().take(m) {
+                    *a += f * e_ref.w_dphi[row + j] + s * e_ref.w_phi[row + j];
+                }
+            }
+            let fr = self.interface_flux[e + 1];
+            let fl = self.interface_flux[e];
+            for (j, a) in acc.iter().enumerate().take(m) {
+                let mut r = *a - fr;
+                if j % 2 == 0 {
+                    r += fl;
+                } else {
+                    r -= fl;
+                }
+                let scale = T::of_usize(2 * j + 1) * jac * T::of(0.5);
+                du[(e * m + j) * 2] = r[0] * scale;
+                du[(e * m + j) * 2 + 1] = r[1] * scale;
+            }
+        }
+        let tail = self.coefficients();
+        du[tail] = self.interface_flux[0][0];
+        du[tail + 1] = self.interface_flux[0][1];
+        du[tail + 2] = self.interface_flux[ne][0];
+        du[tail + 3] = self.interface_flux[ne][1];
+        Ok(max_speed)
+    }
+}

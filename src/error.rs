@@ -1,0 +1,181 @@
+//! Error types: one enum per layer, wrapped by the crate-level [`Error`].
+//!
+//! * [`ParameterError`]: a value given to a constructor or builder is outside
+//!   its admissible range (construction time).
+//! * [`NumericsError`]: the discretisation met a state it cannot advance
+//!   (run time, reported in the numerics layer's own terms).
+//! * [`Error`]: what the public API returns; run-time failures are translated
+//!   into physical terms ([`Error::NonPhysicalState`] carries t, z, A and Q).
+
+use thiserror::Error;
+
+/// A parameter outside its admissible range.
+///
+/// Carries the parameter's name, the offending value and the admissible
+/// range in words, e.g. `severity = 1.2, expected a fraction in (0, 1)`.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("invalid parameter `{parameter}` = {value}: expected {expected}")]
+pub struct ParameterError {
+    /// Name of the parameter as it appears in the API.
+    pub parameter: &'static str,
+    /// The value that was rejected (converted to `f64`).
+    pub value: f64,
+    /// The admissible range, in words.
+    pub expected: &'static str,
+}
+
+impl ParameterError {
+    /// Creates an error for `parameter = value` that should have been `expected`.
+    pub fn new(parameter: &'static str, value: f64, expected: &'static str) -> Self {
+        Self {
+            parameter,
+            value,
+            expected,
+        }
+    }
+}
+
+/// Checks `value` with `ok` and returns it, or a [`ParameterError`].
+///
+/// Non-finite values are always rejected.
+pub(crate) fn check<T: crate::Real>(
+    parameter: &'static str,
+    value: T,
+    expected: &'static str,
+    ok: impl FnOnce(T) -> bool,
+) -> Result<T, ParameterError> {
+    if value.is_finite() && ok(value) {
+        Ok(value)
+    } else {
+        Err(ParameterError::new(parameter, value.as_f64(), expected))
+    }
+}
+
+/// Failures of the discretisation layer (it knows states, not blood).
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum NumericsError {
+    /// A state outside the admissible set of the balance law (or non-finite)
+    /// was met at position `z` and time `t`.
+    #[error("inadmissible state {state:?} at z = {z}, t = {t}")]
+    InadmissibleState {
+        /// Time of the stage at which the state was met.
+        t: f64,
+        /// Position.
+        z: f64,
+        /// The two conserved variables there.
+        state: [f64; 2],
+    },
+    /// A boundary condition could not be satisfied.
+    #[error("boundary condition at z = {z}, t = {t} failed: {reason}")]
+    Boundary {
+        /// Time.
+        t: f64,
+        /// Position of the boundary.
+        z: f64,
+        /// What went wrong.
+        reason: String,
+    },
+    /// The time step became zero, negative or non-finite.
+    #[error("invalid time step dt = {dt} at t = {t} (largest wave speed {max_speed})")]
+    InvalidTimeStep {
+        /// Time.
+        t: f64,
+        /// The time step that was computed.
+        dt: f64,
+        /// The largest wave speed it was computed from.
+        max_speed: f64,
+    },
+}
+
+/// The crate-level error.
+#[derive(Debug, Error)]
+pub enum Error {
+    /// A parameter is outside its admissible range.
+    #[error(transparent)]
+    Parameter(#[from] ParameterError),
+    /// The reference radius is not positive and finite at z.
+    #[error(
+        "invalid geometry at z = {z}: R0 = {radius}, expected a positive, finite radius with finite derivatives"
+    )]
+    InvalidGeometry {
+        /// Position.
+        z: f64,
+        /// R0 there.
+        radius: f64,
+    },
+    /// The solution left the physical range (A <= 0 or a non-finite value).
+    /// The run stopped; the solver keeps the last admissible state.
+    #[error(
+        "non-physical state at t = {t}, z = {z}: A = {area}, Q = {flow} \
+         (A must be positive and both finite)"
+    )]
+    NonPhysicalState {
+        /// Time at which it was detected.
+        t: f64,
+        /// Position.
+        z: f64,
+        /// Cross-sectional area there.
+        area: f64,
+        /// Flow rate there.
+        flow: f64,
+    },
+    /// A boundary condition could not be imposed (e.g. the boundary state is
+    /// supercritical or the pressure cannot be reached).
+    #[error("boundary condition at z = {z}, t = {t} failed: {reason}")]
+    Boundary {
+        /// Time.
+        t: f64,
+        /// Position of the boundary.
+        z: f64,
+        /// What went wrong.
+        reason: String,
+    },
+    /// The time step became invalid.
+    #[error("invalid time step dt = {dt} at t = {t} (largest wave speed {max_speed})")]
+    InvalidTimeStep {
+        /// Time.
+        t: f64,
+        /// The time step that was computed.
+        dt: f64,
+        /// The largest wave speed.
+        max_speed: f64,
+    },
+    /// A steady state was requested but not reached.
+    #[error(
+        "steady state not reached by t = {t} after {steps} steps: residual {residual:e} \
+         > tolerance {tolerance:e}"
+    )]
+    SteadyStateNotReached {
+        /// Time reached.
+        t: f64,
+        /// Steps taken.
+        steps: usize,
+        /// Residual reached (relative change per unit time).
+        residual: f64,
+        /// Requested tolerance.
+        tolerance: f64,
+    },
+    /// A configuration is incomplete or inconsistent.
+    #[error("invalid configuration: {0}")]
+    Configuration(String),
+    /// An I/O error while writing output.
+    #[error("I/O error: {0}")]
+    Io(#[from] std::io::Error),
+}
+
+impl From<NumericsError> for Error {
+    fn from(e: NumericsError) -> Self {
+        match e {
+            NumericsError::InadmissibleState { t, z, state } => Error::NonPhysicalState {
+                t,
+                z,
+                area: state[0],
+                flow: state[1],
+            },
+            NumericsError::Boundary { t, z, reason } => Error::Boundary { t, z, reason },
+            NumericsError::InvalidTimeStep { t, dt, max_speed } => {
+                Error::InvalidTimeStep { t, dt, max_speed }
+            }
+        }
+    }
+}

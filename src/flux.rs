@@ -1,0 +1,108 @@
+//! Numerical fluxes F*(u_L, u_R) at element interfaces.
+//!
+//! Each is a central flux {F} = (F(u_L) + F(u_R))/2 plus a dissipation built
+//! from a wave-speed estimate taken from the balance law's eigenvalues.
+//! Consistency F*(u, u) = F(u) holds for all of them.
+
+use crate::Real;
+use crate::law::{BalanceLaw, State};
+
+/// A numerical flux for a two-component balance law.
+pub trait NumericalFlux<T: Real> {
+    /// Name used in output.
+    fn name(&self) -> &str;
+
+    /// F*(u_L, u_R) at an interface with coefficients `p`, and the largest
+    /// wave speed |λ| seen there (used for the CFL condition).
+    fn flux<L: BalanceLaw<T>>(
+        &self,
+        law: &L,
+        left: &State<T>,
+        right: &State<T>,
+        p: &L::Point,
+    ) -> (State<T>, T);
+}
+
+/// Local Lax–Friedrichs (Rusanov) flux, the paper's choice:
+///
+/// F* = {F} - (s/2) (u_R - u_L),  s = max(|λ±(u_L)|, |λ±(u_R)|).
+///
+/// ```
+/// use bloodflow1d::prelude::*;
+/// # let vessel = Vessel::new(Uniform::new(1.0, 0.3).unwrap(),
+/// #     SqrtAreaWall::new(1.0e5, 0.0).unwrap(), PowerLawProfile::poiseuille(),
+/// #     Fluid::new(1.0, 0.0).unwrap()).unwrap();
+/// let model = ClassicalModel::new(vessel);
+/// let p = model.point(0.5);
+/// let u = State::new(0.3, 1.0);
+/// let (f, _) = LocalLaxFriedrichs.flux(&model, &u, &u, &p);
+/// assert_eq!(f, model.flux(&u, &p));
+/// ```
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LocalLaxFriedrichs;
+
+impl<T: Real> NumericalFlux<T> for LocalLaxFriedrichs {
+    fn name(&self) -> &str {
+        "local-lax-friedrichs"
+    }
+
+    #[inline]
+    fn flux<L: BalanceLaw<T>>(
+        &self,
+        law: &L,
+        left: &State<T>,
+        right: &State<T>,
+        p: &L::Point,
+    ) -> (State<T>, T) {
+        let fl = law.flux(left, p);
+        let fr = law.flux(right, p);
+        let [a, b] = law.eigenvalues(left, p);
+        let [c, d] = law.eigenvalues(right, p);
+        let s = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
+        let half = T::of(0.5);
+        ((fl + fr) * half - (right - left) * (half * s), s)
+    }
+}
+
+/// Harten–Lax–van Leer flux with Davis wave-speed estimates
+/// s_L = min(λ-(u_L), λ-(u_R)), s_R = max(λ+(u_L), λ+(u_R)):
+///
+/// F* = F(u_L) if s_L >= 0; F(u_R) if s_R <= 0; otherwise
+/// (s_R F_L - s_L F_R + s_L s_R (u_R - u_L)) / (s_R - s_L).
+///
+/// Less dissipative than [`LocalLaxFriedrichs`] for subsonic blood flow.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Hll;
+
+impl<T: Real> NumericalFlux<T> for Hll {
+    fn name(&self) -> &str {
+        "hll"
+    }
+
+    #[inline]
+    fn flux<L: BalanceLaw<T>>(
+        &self,
+        law: &L,
+        left: &State<T>,
+        right: &State<T>,
+        p: &L::Point,
+    ) -> (State<T>, T) {
+        let [a, b] = law.eigenvalues(left, p);
+        let [c, d] = law.eigenvalues(right, p);
+        let sl = a.min(c);
+        let sr = b.max(d);
+        let s = sl.abs().max(sr.abs());
+        if sl >= T::zero() {
+            (law.flux(left, p), s)
+        } else if sr <= T::zero() {
+            (law.flux(right, p), s)
+        } else {
+            let fl = law.flux(left, p);
+            let fr = law.flux(right, p);
+            (
+                (fl * sr - fr * sl + (right - left) * (sl * sr)) / (sr - sl),
+                s,
+            )
+        }
+    }
+}

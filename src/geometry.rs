@@ -1,0 +1,422 @@
+//! Vessel geometry: the reference (unloaded) lumen radius R0(z) on [0, L].
+//!
+//! A [`Geometry`] gives R0, R0' and R0'' analytically; the models need all
+//! three (the extended model's Coriolis correction uses (R0')^2 and its
+//! derivative R0' R0'', the viscous pressure correction uses d^2/dz^2 ln R0).
+//! Positivity of R0 is checked where the solver samples it.
+
+use crate::Real;
+use crate::error::{ParameterError, check};
+
+/// Reference radius R0(z) of a vessel of length L, with analytic derivatives.
+pub trait Geometry<T: Real> {
+    /// Vessel length L (z runs over [0, L]).
+    fn length(&self) -> T;
+    /// Reference radius R0(z).
+    fn radius(&self, z: T) -> T;
+    /// dR0/dz.
+    fn radius_derivative(&self, z: T) -> T;
+    /// d^2 R0/dz^2.
+    fn radius_second_derivative(&self, z: T) -> T;
+}
+
+impl<T: Real, G: Geometry<T> + ?Sized> Geometry<T> for &G {
+    fn length(&self) -> T {
+        (**self).length()
+    }
+    fn radius(&self, z: T) -> T {
+        (**self).radius(z)
+    }
+    fn radius_derivative(&self, z: T) -> T {
+        (**self).radius_derivative(z)
+    }
+    fn radius_second_derivative(&self, z: T) -> T {
+        (**self).radius_second_derivative(z)
+    }
+}
+
+fn check_length<T: Real>(length: T) -> Result<T, ParameterError> {
+    check("length", length, "a positive, finite length", |l| {
+        l > T::zero()
+    })
+}
+
+/// A straight vessel: R0(z) = R0 for all z.
+///
+/// ```
+/// use bloodflow1d::geometry::{Geometry, Uniform};
+/// let g = Uniform::new(10.0, 0.5).unwrap();
+/// assert_eq!(g.radius(3.0), 0.5);
+/// assert_eq!(g.radius_derivative(3.0), 0.0);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Uniform<T> {
+    length: T,
+    radius: T,
+}
+
+impl<T: Real> Uniform<T> {
+    /// A vessel of the given length and constant reference radius (both > 0).
+    pub fn new(length: T, radius: T) -> Result<Self, ParameterError> {
+        Ok(Self {
+            length: check_length(length)?,
+            radius: check("radius", radius, "a positive, finite radius", |r| {
+                r > T::zero()
+            })?,
+        })
+    }
+}
+
+impl<T: Real> Geometry<T> for Uniform<T> {
+    fn length(&self) -> T {
+        self.length
+    }
+    fn radius(&self, _z: T) -> T {
+        self.radius
+    }
+    fn radius_derivative(&self, _z: T) -> T {
+        T::zero()
+    }
+    fn radius_second_derivative(&self, _z: T) -> T {
+        T::zero()
+    }
+}
+
+/// A linearly tapered vessel: R0(z) = R_in + (R_out - R_in) z / L.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinearTaper<T> {
+    length: T,
+    inlet_radius: T,
+    outlet_radius: T,
+}
+
+impl<T: Real> LinearTaper<T> {
+    /// A taper from `inlet_radius` at z = 0 to `outlet_radius` at z = L (both > 0).
+    pub fn new(length: T, inlet_radius: T, outlet_radius: T) -> Result<Self, ParameterError> {
+        let positive = |r: T| r > T::zero();
+        Ok(Self {
+            length: check_length(length)?,
+            inlet_radius: check("inlet_radius", inlet_radius, "a positive radius", positive)?,
+            outlet_radius: check(
+                "outlet_radius",
+                outlet_radius,
+                "a positive radius",
+                positive,
+            )?,
+        })
+    }
+}
+
+impl<T: Real> Geometry<T> for LinearTaper<T> {
+    fn length(&self) -> T {
+        self.length
+    }
+    fn radius(&self, z: T) -> T {
+        self.inlet_radius + (self.outlet_radius - self.inlet_radius) * z / self.length
+    }
+    fn radius_derivative(&self, _z: T) -> T {
+        (self.outlet_radius - self.inlet_radius) / self.length
+    }
+    fn radius_second_derivative(&self, _z: T) -> T {
+        T::zero()
+    }
+}
+
+/// The stenosis profile of Canic et al. (paper section 4, SPEC section 6):
+///
+/// R0(z) = Rmax - s Rmax exp(-50 g(z)^4),  g(z) = z - 3.4 + 0.95 exp(-0.5 (z - 2.5)^2),
+///
+/// with z in the paper's units (cm; the shape constants are in cm). The
+/// throat (R0 = (1 - s) Rmax) lies near z = 2.45. Severity s is the fractional
+/// reduction of the radius, in (0, 1); the paper's cases are s = 0.2256
+/// ("23 %", Rmin = 0.1394 cm), 0.40 and 0.50 with Rmax = 0.18 cm, L = 6 cm.
+///
+/// For a run in other units use [`PaperStenosis::with_length_scale`], which
+/// evaluates the same shape with z measured in units of `scale` cm.
+///
+/// ```
+/// use bloodflow1d::geometry::{Geometry, PaperStenosis};
+/// let g = PaperStenosis::new(6.0, 0.18, 0.5).unwrap();
+/// let (zmin, rmin) = (0..6001)
+///     .map(|i| { let z = i as f64 * 1e-3; (z, g.radius(z)) })
+///     .fold((0.0, f64::MAX), |a, b| if b.1 < a.1 { b } else { a });
+/// assert!((rmin - 0.09).abs() < 1e-6);
+/// assert!((zmin - 2.45).abs() < 0.05);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperStenosis<T> {
+    length: T,
+    max_radius: T,
+    severity: T,
+    /// Length of one shape unit (cm) in the caller's units: z_cm = z / scale.
+    scale: T,
+}
+
+impl<T: Real> PaperStenosis<T> {
+    /// The paper's shape in cm: length L, unobstructed radius Rmax, severity s in (0, 1).
+    pub fn new(length: T, max_radius: T, severity: T) -> Result<Self, ParameterError> {
+        Self::with_length_scale(length, max_radius, severity, T::one())
+    }
+
+    /// The same shape with lengths in units where 1 cm = `scale`
+    /// (e.g. `scale = 0.01` for metres). `length` and `max_radius` are in the
+    /// caller's units.
+    pub fn with_length_scale(
+        length: T,
+        max_radius: T,
+        severity: T,
+        scale: T,
+    ) -> Result<Self, ParameterError> {
+        Ok(Self {
+            length: check_length(length)?,
+            max_radius: check("max_radius", max_radius, "a positive radius", |r| {
+                r > T::zero()
+            })?,
+            severity: check(
+                "severity",
+                severity,
+                "a fraction in (0, 1) (1 would close the lumen)",
+                |s| s > T::zero() && s < T::one(),
+            )?,
+            scale: check("scale", scale, "a positive length scale", |s| s > T::zero())?,
+        })
+    }
+
+    /// Severity s.
+    pub fn severity(&self) -> T {
+        self.severity
+    }
+
+    /// Unobstructed radius Rmax.
+    pub fn max_radius(&self) -> T {
+        self.max_radius
+    }
+
+    /// e(x) = exp(-50 g^4) and its first two derivatives in shape units.
+    fn bump(&self, z: T) -> (T, T, T) {
+        let c = T::of;
+        let x = z / self.scale;
+        let d = x - c(2.5);
+        let e1 = (c(-0.5) * d * d).exp();
+        let g = x - c(3.4) + c(0.95) * e1;
+        let g1 = T::one() - c(0.95) * d * e1;
+        let g2 = c(-0.95) * e1 * (T::one() - d * d);
+        let g3 = g * g * g;
+        let phi = c(-50.0) * g3 * g;
+        let phi1 = c(-200.0) * g3 * g1;
+        let phi2 = c(-600.0) * g * g * g1 * g1 - c(200.0) * g3 * g2;
+        let e = phi.exp();
+        (e, phi1 * e, (phi2 + phi1 * phi1) * e)
+    }
+}
+
+impl<T: Real> Geometry<T> for PaperStenosis<T> {
+    fn length(&self) -> T {
+        self.length
+    }
+    fn radius(&self, z: T) -> T {
+        self.max_radius * (T::one() - self.severity * self.bump(z).0)
+    }
+    fn radius_derivative(&self, z: T) -> T {
+        -self.max_radius * self.severity * self.bump(z).1 / self.scale
+    }
+    fn radius_second_derivative(&self, z: T) -> T {
+        -self.max_radius * self.severity * self.bump(z).2 / (self.scale * self.scale)
+    }
+}
+
+/// R0(z) interpolated from samples by a natural cubic spline (C^2, with
+/// analytic first and second derivatives). Outside [z_0, z_n] the end
+/// polynomials are continued.
+///
+/// ```
+/// use bloodflow1d::geometry::{Geometry, Tabulated};
+/// let z: Vec<f64> = (0..=10).map(|i| i as f64).collect();
+/// let r: Vec<f64> = z.iter().map(|z| 1.0 + 0.1 * z).collect();
+/// let g = Tabulated::new(&z, &r).unwrap();
+/// assert!((g.radius(2.5) - 1.25).abs() < 1e-12);
+/// assert!((g.radius_derivative(7.3) - 0.1).abs() < 1e-12);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tabulated<T> {
+    z: Vec<T>,
+    r: Vec<T>,
+    /// Second derivatives at the knots.
+    m: Vec<T>,
+}
+
+impl<T: Real> Tabulated<T> {
+    /// Builds the spline through `(z[i], radius[i])`. Requires at least three
+    /// samples, z[0] = 0, strictly increasing z, positive radii, all finite.
+    pub fn new(z: &[T], radius: &[T]) -> Result<Self, ParameterError> {
+        if z.len() != radius.len() {
+            return Err(ParameterError::new(
+                "radius.len()",
+                radius.len() as f64,
+                "as many radius samples as z samples",
+            ));
+        }
+        if z.len() < 3 {
+            return Err(ParameterError::new(
+                "z.len()",
+                z.len() as f64,
+                "at least 3 samples",
+            ));
+        }
+        check("z[0]", z[0], "0 (the vessel starts at z = 0)", |z0| {
+            z0 == T::zero()
+        })?;
+        for w in z.windows(2) {
+            check("z", w[1], "strictly increasing, finite samples", |b| {
+                b > w[0]
+            })?;
+        }
+        for &r in radius {
+            check("radius", r, "positive, finite samples", |r| r > T::zero())?;
+        }
+        let n = z.len();
+        // Natural spline: tridiagonal system for the knot curvatures m_i
+        // (m_0 = m_{n-1} = 0), solved by the Thomas algorithm.
+        let mut m = vec![T::zero(); n];
+        let mut cp = vec![T::zero(); n];
+        let mut dp = vec![T::zero(); n];
+        let two = T::of(2.0);
+        let six = T::of(6.0);
+        for i in 1..n - 1 {
+            let h0 = z[i] - z[i - 1];
+            let h1 = z[i + 1] - z[i];
+            let a = h0;
+            let b = two * (h0 + h1);
+            let c = h1;
+            let d = six * ((radius[i + 1] - radius[i]) / h1 - (radius[i] - radius[i - 1]) / h0);
+            let denom = b - a * cp[i - 1];
+            cp[i] = c / denom;
+            dp[i] = (d - a * dp[i - 1]) / denom;
+        }
+        for i in (1..n - 1).rev() {
+            m[i] = dp[i] - cp[i] * m[i + 1];
+        }
+        Ok(Self {
+            z: z.to_vec(),
+            r: radius.to_vec(),
+            m,
+        })
+    }
+
+    fn interval(&self, z: T) -> usize {
+        let n = self.z.len();
+        match self
+            .z
+            .binary_search_by(|zi| zi.partial_cmp(&z).unwrap_or(core::cmp::Ordering::Less))
+        {
+            Ok(i) => i.min(n - 2),
+            Err(i) => i.saturating_sub(1).min(n - 2),
+        }
+    }
+
+    /// (R0, R0', R0'') at z.
+    fn eval(&self, z: T) -> (T, T, T) {
+        let i = self.interval(z);
+        let h = self.z[i + 1] - self.z[i];
+        let a = (self.z[i + 1] - z) / h;
+        let b = (z - self.z[i]) / h;
+        let six = T::of(6.0);
+        let (m0, m1) = (self.m[i], self.m[i + 1]);
+        let (r0, r1) = (self.r[i], self.r[i + 1]);
+        let value = a * r0 + b * r1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h * h / six;
+        let three = T::of(3.0);
+        let slope = (r1 - r0) / h
+            + (-(three * a * a - T::one()) * m0 + (three * b * b - T::one()) * m1) * h / six;
+        let curvature = a * m0 + b * m1;
+        (value, slope, curvature)
+    }
+}
+
+impl<T: Real> Geometry<T> for Tabulated<T> {
+    fn length(&self) -> T {
+        self.z[self.z.len() - 1]
+    }
+    fn radius(&self, z: T) -> T {
+        self.eval(z).0
+    }
+    fn radius_derivative(&self, z: T) -> T {
+        self.eval(z).1
+    }
+    fn radius_second_derivative(&self, z: T) -> T {
+        self.eval(z).2
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fd_check<G: Geometry<f64>>(g: &G, z: f64) {
+        let h = 1e-4;
+        let d1 = (g.radius(z + h) - g.radius(z - h)) / (2.0 * h);
+        let d2 = (g.radius_derivative(z + h) - g.radius_derivative(z - h)) / (2.0 * h);
+        assert!((d1 - g.radius_derivative(z)).abs() < 1e-6, "R0' at {z}");
+        assert!(
+            (d2 - g.radius_second_derivative(z)).abs() < 1e-4,
+            "R0'' at {z}"
+        );
+    }
+
+    #[test]
+    fn stenosis_derivatives_match_finite_differences() {
+        let g = PaperStenosis::new(6.0, 0.18, 0.5).unwrap();
+        for i in 0..=60 {
+            fd_check(&g, 0.1 * i as f64);
+        }
+    }
+
+    #[test]
+    fn stenosis_in_metres_is_the_same_shape() {
+        let cm = PaperStenosis::new(6.0, 0.18, 0.4).unwrap();
+        let m = PaperStenosis::with_length_scale(0.06, 0.0018, 0.4, 0.01).unwrap();
+        for i in 0..=60 {
+            let z = 0.1 * i as f64;
+            assert!((cm.radius(z) * 0.01 - m.radius(z * 0.01)).abs() < 1e-15);
+            assert!((cm.radius_derivative(z) - m.radius_derivative(z * 0.01)).abs() < 1e-12);
+            let d2 = cm.radius_second_derivative(z) * 100.0;
+            assert!((d2 - m.radius_second_derivative(z * 0.01)).abs() < 1e-9 * d2.abs().max(1.0));
+        }
+    }
+
+    #[test]
+    fn severity_one_is_rejected() {
+        let e = PaperStenosis::new(6.0, 0.18, 1.0).unwrap_err();
+        assert_eq!(e.parameter, "severity");
+        assert!(PaperStenosis::new(6.0, 0.18, f64::NAN).is_err());
+        assert!(PaperStenosis::new(-6.0, 0.18, 0.5).is_err());
+    }
+
+    #[test]
+    fn spline_reproduces_a_cubic_interior_and_is_c2() {
+        let z: Vec<f64> = (0..=40).map(|i| i as f64 * 0.05).collect();
+        let r: Vec<f64> = z.iter().map(|&z| 1.0 + 0.2 * (3.0 * z).sin()).collect();
+        let g = Tabulated::new(&z, &r).unwrap();
+        for i in 1..39 {
+            let zi = z[i];
+            let e = 1e-9;
+            assert!((g.radius(zi - e) - g.radius(zi + e)).abs() < 1e-8);
+            assert!((g.radius_derivative(zi - e) - g.radius_derivative(zi + e)).abs() < 1e-7);
+            assert!(
+                (g.radius_second_derivative(zi - e) - g.radius_second_derivative(zi + e)).abs()
+                    < 1e-6
+            );
+        }
+        // interpolation error of a smooth function, away from the natural ends
+        let zt = 1.0123;
+        assert!((g.radius(zt) - (1.0 + 0.2 * (3.0 * zt).sin())).abs() < 1e-5);
+        fd_check(&g, 0.77);
+    }
+
+    #[test]
+    fn spline_rejects_bad_samples() {
+        assert!(Tabulated::new(&[0.0, 1.0], &[1.0, 1.0]).is_err());
+        assert!(Tabulated::new(&[0.0, 1.0, 1.0], &[1.0, 1.0, 1.0]).is_err());
+        assert!(Tabulated::new(&[0.0, 1.0, 2.0], &[1.0, -1.0, 1.0]).is_err());
+        assert!(Tabulated::new(&[0.1, 1.0, 2.0], &[1.0, 1.0, 1.0]).is_err());
+    }
+}

@@ -1,0 +1,72 @@
+//! The interface between physics and numerics: a 1D balance law with two
+//! unknowns,
+//!
+//!   ∂t u + ∂z F(u, z) = S(u, ∂z u, z),   u = (u0, u1).
+//!
+//! The DG operator, numerical fluxes and time steppers see a model only
+//! through this trait; they know nothing about blood.
+
+use crate::Real;
+use nalgebra::{Matrix2, Vector2};
+
+/// The two conserved variables at one point.
+pub type State<T> = Vector2<T>;
+
+/// A 1D system of two balance laws with z-dependent coefficients.
+pub trait BalanceLaw<T: Real> {
+    /// Coefficients at one location (precomputed once per quadrature point).
+    type Point: Copy + core::fmt::Debug + Send + Sync;
+
+    /// Precomputes the coefficients at z.
+    fn point(&self, z: T) -> Self::Point;
+
+    /// Length of the domain, [0, L].
+    fn length(&self) -> T;
+
+    /// Physical flux F(u).
+    fn flux(&self, u: &State<T>, p: &Self::Point) -> State<T>;
+
+    /// Flux Jacobian ∂F/∂u.
+    fn flux_jacobian(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T>;
+
+    /// Source S(u, ∂z u). `du` is the local z-derivative of the discrete
+    /// solution; laws whose source does not depend on it return `false` from
+    /// [`BalanceLaw::source_uses_gradient`] and may ignore it.
+    fn source(&self, u: &State<T>, du: &State<T>, p: &Self::Point) -> State<T>;
+
+    /// Whether [`BalanceLaw::source`] reads `du`.
+    fn source_uses_gradient(&self) -> bool {
+        false
+    }
+
+    /// Eigenvalues of the flux Jacobian, ascending: [λ-, λ+].
+    fn eigenvalues(&self, u: &State<T>, p: &Self::Point) -> [T; 2];
+
+    /// Right eigenvectors (columns, ordered as [`BalanceLaw::eigenvalues`]).
+    /// The default derives them from the Jacobian.
+    fn right_eigenvectors(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
+        let j = self.flux_jacobian(u, p);
+        let l = self.eigenvalues(u, p);
+        let col = |lam: T| {
+            if j[(0, 1)].abs() >= j[(1, 0)].abs() {
+                Vector2::new(j[(0, 1)], lam - j[(0, 0)])
+            } else {
+                Vector2::new(lam - j[(1, 1)], j[(1, 0)])
+            }
+        };
+        Matrix2::from_columns(&[col(l[0]), col(l[1])])
+    }
+
+    /// Left eigenvectors (rows), the inverse of the right eigenvector matrix:
+    /// the rows map an increment du to increments of the characteristic
+    /// variables.
+    fn left_eigenvectors(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
+        let r = self.right_eigenvectors(u, p);
+        let det = r[(0, 0)] * r[(1, 1)] - r[(0, 1)] * r[(1, 0)];
+        Matrix2::new(r[(1, 1)], -r[(0, 1)], -r[(1, 0)], r[(0, 0)]) / det
+    }
+
+    /// Whether `u` lies in the admissible set (finite, and whatever the law
+    /// requires, e.g. positive area).
+    fn is_admissible(&self, u: &State<T>, p: &Self::Point) -> bool;
+}

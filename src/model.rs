@@ -1,0 +1,372 @@
+//! The physics: 1D blood-flow models in (A, Q) variables.
+//!
+//! Both models are written for the physical area A = π R^2 and volumetric
+//! flow rate Q (the paper drops π; see docs/theory.md), in conservative form
+//! ∂t u + ∂z F = S with u = (A, Q):
+//!
+//! * [`ClassicalModel`]:
+//!   F = [Q, α Q^2/A + I(A)/ρ],
+//!   S = [0, -K_R Q/A + S_geo(A)/ρ],
+//!   with the tube law's flux potential I and geometric source S_geo
+//!   (for the square-root law, S_geo = G A ∂z√A0).
+//! * [`ExtendedModel`] (Canic et al.): α → α + α_c(z) in the flux,
+//!   α_c = -(2/35)(R0')^2, plus the sources (Q^2/A) ∂z α_c and
+//!   -(A/ρ) ∂z p2 = -s ν [(Q_z - U A_z) ∂z ln R0 + Q ∂z^2 ln R0]
+//!   from the viscous pressure correction p2 = s ρ ν U ∂z ln R0
+//!   (s = γ + 2 for the paper's profile).
+//!
+//! Eigenvalues (both, a = α + α_c): λ± = a U ± sqrt(c^2 + a (a - 1) U^2),
+//! c^2 = (A/ρ) ∂p1/∂A. With constant R0 the two models coincide exactly.
+
+use crate::Real;
+use crate::closure::Closure;
+use crate::geometry::Geometry;
+use crate::law::{BalanceLaw, State};
+use crate::vessel::{Vessel, VesselPoint};
+use crate::wall::WallLaw;
+use nalgebra::Matrix2;
+
+/// A blood-flow model: a [`BalanceLaw`] in (A, Q) with a pressure.
+///
+/// The boundary conditions and outputs use these physical quantities; the
+/// numerics use only the [`BalanceLaw`] part.
+pub trait Model<T: Real>: BalanceLaw<T> {
+    /// Short name used in output ("classical", "extended", ...).
+    fn name(&self) -> &str;
+
+    /// Pressure p(A, Q) at the point (for the extended model p1 + p2).
+    fn pressure(&self, u: &State<T>, p: &Self::Point) -> T;
+
+    /// (∂p/∂A, ∂p/∂Q).
+    fn pressure_gradient(&self, u: &State<T>, p: &Self::Point) -> [T; 2];
+
+    /// Reference area A0(z) (where the elastic pressure equals p_ext).
+    fn reference_area(&self, p: &Self::Point) -> T;
+
+    /// Reference radius R0(z).
+    fn reference_radius(&self, p: &Self::Point) -> T;
+
+    /// Fluid density ρ.
+    fn density(&self) -> T;
+}
+
+/// The classical (established) 1D model with variable R0(z), including
+/// the geometric source term. See the [module docs](self).
+///
+/// ```
+/// use bloodflow1d::prelude::*;
+/// let vessel = Vessel::new(
+///     Uniform::new(10.0_f64, 0.5).unwrap(),
+///     SqrtAreaWall::new(1.0e5, 0.0).unwrap(),
+///     PowerLawProfile::poiseuille(),
+///     Fluid::new(1.06, 0.035).unwrap(),
+/// ).unwrap();
+/// let model = ClassicalModel::new(vessel);
+/// let p = model.point(5.0);
+/// let a0 = model.reference_area(&p);
+/// assert!(model.pressure(&State::new(a0, 0.0), &p).abs() < 1e-9);
+/// let [lm, lp] = model.eigenvalues(&State::new(a0, 0.0), &p);
+/// assert!((lm + lp).abs() < 1e-12 && lp > 0.0);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClassicalModel<T, G, W, C> {
+    vessel: Vessel<T, G, W, C>,
+    alpha: T,
+    friction: T,
+}
+
+/// The extended 1D model of Canic, Guo, Wang, Yue and Zheng for stenotic
+/// arteries. See the [module docs](self).
+///
+/// ```
+/// use bloodflow1d::prelude::*;
+/// let vessel = Vessel::new(
+///     PaperStenosis::new(6.0, 0.18, 0.5).unwrap(),
+///     SqrtAreaWall::thin_shell(0.06, 5.02e6, 0.5, 0.18, 0.0).unwrap(),
+///     PowerLawProfile::from_gamma(9.0).unwrap(),
+///     Fluid::new(1.055, 0.04).unwrap(),
+/// ).unwrap();
+/// let model = ExtendedModel::new(vessel);
+/// // the Coriolis correction is largest on the stenosis flanks and small
+/// let worst = (0..600).map(|i| model.point(0.01 * i as f64).alpha_correction.abs())
+///     .fold(0.0, f64::max);
+/// assert!(worst > 1e-3 && worst < 0.05);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExtendedModel<T, G, W, C> {
+    vessel: Vessel<T, G, W, C>,
+    alpha: T,
+    friction: T,
+    shear: T,
+}
+
+impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> ClassicalModel<T, G, W, C> {
+    /// The classical model of a vessel.
+    pub fn new(vessel: Vessel<T, G, W, C>) -> Self {
+        Self {
+            alpha: vessel.closure.alpha(),
+            friction: vessel.friction_coefficient(),
+            vessel,
+        }
+    }
+    /// The vessel.
+    pub fn vessel(&self) -> &Vessel<T, G, W, C> {
+        &self.vessel
+    }
+}
+
+impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> ExtendedModel<T, G, W, C> {
+    /// The extended model of a vessel.
+    pub fn new(vessel: Vessel<T, G, W, C>) -> Self {
+        Self {
+            alpha: vessel.closure.alpha(),
+            friction: vessel.friction_coefficient(),
+            shear: vessel.closure.wall_shear_factor(),
+            vessel,
+        }
+    }
+    /// The vessel.
+    pub fn vessel(&self) -> &Vessel<T, G, W, C> {
+        &self.vessel
+    }
+}
+
+/// Flux, Jacobian and eigenvalues shared by both models, with the momentum
+/// coefficient `a` (α or α + α_c).
+mod common {
+    use super::*;
+
+    #[inline(always)]
+    pub fn flux<T: Real, W: WallLaw<T>>(
+        wall: &W,
+        rho: T,
+        a: T,
+        u: &State<T>,
+        p: &W::Point,
+    ) -> State<T> {
+        let (area, q) = (u[0], u[1]);
+        State::new(q, a * q * q / area + wall.flux_potential(area, p) / rho)
+    }
+
+    #[inline(always)]
+    pub fn sound_speed_sq<T: Real, W: WallLaw<T>>(wall: &W, rho: T, area: T, p: &W::Point) -> T {
+        area * wall.pressure_derivative(area, p) / rho
+    }
+
+    #[inline(always)]
+    pub fn jacobian<T: Real, W: WallLaw<T>>(
+        wall: &W,
+        rho: T,
+        a: T,
+        u: &State<T>,
+        p: &W::Point,
+    ) -> Matrix2<T> {
+        let vel = u[1] / u[0];
+        let c2 = sound_speed_sq(wall, rho, u[0], p);
+        Matrix2::new(
+            T::zero(),
+            T::one(),
+            c2 - a * vel * vel,
+            T::of(2.0) * a * vel,
+        )
+    }
+
+    #[inline(always)]
+    pub fn eigenvalues<T: Real, W: WallLaw<T>>(
+        wall: &W,
+        rho: T,
+        a: T,
+        u: &State<T>,
+        p: &W::Point,
+    ) -> [T; 2] {
+        let vel = u[1] / u[0];
+        let c2 = sound_speed_sq(wall, rho, u[0], p);
+        let root = (c2 + a * (a - T::one()) * vel * vel).sqrt();
+        [a * vel - root, a * vel + root]
+    }
+
+    #[inline(always)]
+    pub fn admissible<T: Real>(u: &State<T>) -> bool {
+        u[0] > T::zero() && u[0].is_finite() && u[1].is_finite()
+    }
+}
+
+macro_rules! impl_model_common {
+    () => {
+        type Point = VesselPoint<T, W::Point>;
+
+        fn point(&self, z: T) -> Self::Point {
+            self.vessel.point(z)
+        }
+
+        fn length(&self) -> T {
+            self.vessel.length()
+        }
+
+        fn is_admissible(&self, u: &State<T>, _p: &Self::Point) -> bool {
+            common::admissible(u)
+        }
+    };
+}
+
+impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T>
+    for ClassicalModel<T, G, W, C>
+{
+    impl_model_common!();
+
+    #[inline]
+    fn flux(&self, u: &State<T>, p: &Self::Point) -> State<T> {
+        common::flux(
+            &self.vessel.wall,
+            self.vessel.fluid.density(),
+            self.alpha,
+            u,
+            &p.wall,
+        )
+    }
+
+    fn flux_jacobian(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
+        common::jacobian(
+            &self.vessel.wall,
+            self.vessel.fluid.density(),
+            self.alpha,
+            u,
+            &p.wall,
+        )
+    }
+
+    #[inline]
+    fn source(&self, u: &State<T>, _du: &State<T>, p: &Self::Point) -> State<T> {
+        let rho = self.vessel.fluid.density();
+        let (area, q) = (u[0], u[1]);
+        State::new(
+            T::zero(),
+            -self.friction * q / area + self.vessel.wall.geometric_source(area, &p.wall) / rho,
+        )
+    }
+
+    #[inline]
+    fn eigenvalues(&self, u: &State<T>, p: &Self::Point) -> [T; 2] {
+        common::eigenvalues(
+            &self.vessel.wall,
+            self.vessel.fluid.density(),
+            self.alpha,
+            u,
+            &p.wall,
+        )
+    }
+}
+
+impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T>
+    for ExtendedModel<T, G, W, C>
+{
+    impl_model_common!();
+
+    #[inline]
+    fn flux(&self, u: &State<T>, p: &Self::Point) -> State<T> {
+        let a = self.alpha + p.alpha_correction;
+        common::flux(
+            &self.vessel.wall,
+            self.vessel.fluid.density(),
+            a,
+            u,
+            &p.wall,
+        )
+    }
+
+    fn flux_jacobian(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
+        let a = self.alpha + p.alpha_correction;
+        common::jacobian(
+            &self.vessel.wall,
+            self.vessel.fluid.density(),
+            a,
+            u,
+            &p.wall,
+        )
+    }
+
+    #[inline]
+    fn source(&self, u: &State<T>, du: &State<T>, p: &Self::Point) -> State<T> {
+        let rho = self.vessel.fluid.density();
+        let nu = self.vessel.fluid.kinematic_viscosity();
+        let (area, q) = (u[0], u[1]);
+        let vel = q / area;
+        let viscous_pressure =
+            self.shear * nu * ((du[1] - vel * du[0]) * p.dln_radius + q * p.d2ln_radius);
+        State::new(
+            T::zero(),
+            -self.friction * q / area
+                + self.vessel.wall.geometric_source(area, &p.wall) / rho
+                + p.alpha_correction_derivative * q * vel
+                - viscous_pressure,
+        )
+    }
+
+    fn source_uses_gradient(&self) -> bool {
+        true
+    }
+
+    #[inline]
+    fn eigenvalues(&self, u: &State<T>, p: &Self::Point) -> [T; 2] {
+        let a = self.alpha + p.alpha_correction;
+        common::eigenvalues(
+            &self.vessel.wall,
+            self.vessel.fluid.density(),
+            a,
+            u,
+            &p.wall,
+        )
+    }
+}
+
+macro_rules! impl_model_physics {
+    () => {
+        fn reference_area(&self, p: &Self::Point) -> T {
+            self.vessel.wall.reference_area(&p.wall)
+        }
+        fn reference_radius(&self, p: &Self::Point) -> T {
+            p.geometry.radius
+        }
+        fn density(&self) -> T {
+            self.vessel.fluid.density()
+        }
+    };
+}
+
+impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> Model<T>
+    for ClassicalModel<T, G, W, C>
+{
+    fn name(&self) -> &str {
+        "classical"
+    }
+    fn pressure(&self, u: &State<T>, p: &Self::Point) -> T {
+        self.vessel.wall.pressure(u[0], &p.wall)
+    }
+    fn pressure_gradient(&self, u: &State<T>, p: &Self::Point) -> [T; 2] {
+        [
+            self.vessel.wall.pressure_derivative(u[0], &p.wall),
+            T::zero(),
+        ]
+    }
+    impl_model_physics!();
+}
+
+impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> Model<T> for ExtendedModel<T, G, W, C> {
+    fn name(&self) -> &str {
+        "extended"
+    }
+    fn pressure(&self, u: &State<T>, p: &Self::Point) -> T {
+        let f = &self.vessel.fluid;
+        self.vessel.wall.pressure(u[0], &p.wall)
+            + self.shear * f.density() * f.kinematic_viscosity() * u[1] / u[0] * p.dln_radius
+    }
+    fn pressure_gradient(&self, u: &State<T>, p: &Self::Point) -> [T; 2] {
+        let f = &self.vessel.fluid;
+        let k = self.shear * f.density() * f.kinematic_viscosity() * p.dln_radius;
+        [
+            self.vessel.wall.pressure_derivative(u[0], &p.wall) - k * u[1] / (u[0] * u[0]),
+            k / u[0],
+        ]
+    }
+    impl_model_physics!();
+}

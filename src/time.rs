@@ -1,0 +1,296 @@
+//! Explicit time integration of a semi-discretisation du/dt = L(t, u).
+//!
+//! Runge–Kutta schemes are data: a [`ShuOsherTableau`] holds the Shu–Osher
+//! coefficients
+//!
+//!   u^(i) = Σ_{k<i} ( α_ik u^(k) + dt β_ik L(t + c_k dt, u^(k)) ),  i = 1..s,
+//!
+//! with u^(0) = u^n and u^(s) = u^{n+1}. The named schemes ([`SspRk3`],
+//! [`SspRk2`], [`ForwardEuler`], [`ClassicalRk4`]) convert into tableaux; a
+//! user scheme is one more tableau. A [`StageHook`] runs after every stage
+//! (the place for limiters or positivity fixes).
+
+use crate::Real;
+use crate::error::NumericsError;
+
+/// A semi-discretised system du/dt = L(t, u) on a flat vector of unknowns.
+pub trait SemiDiscretization<T: Real> {
+    /// Number of unknowns.
+    fn len(&self) -> usize;
+    /// Whether there are no unknowns.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Writes L(t, u) into `du` and returns the largest wave speed seen.
+    fn rhs(&mut self, t: T, u: &[T], du: &mut [T]) -> Result<T, NumericsError>;
+}
+
+/// Called after each stage with the stage time and the stage solution.
+pub trait StageHook<T: Real> {
+    /// May modify `u` (a limiter) or reject it.
+    fn after_stage(&mut self, t: T, u: &mut [T]) -> Result<(), NumericsError>;
+}
+
+/// A hook that does nothing.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoHook;
+
+impl<T: Real> StageHook<T> for NoHook {
+    fn after_stage(&mut self, _t: T, _u: &mut [T]) -> Result<(), NumericsError> {
+        Ok(())
+    }
+}
+
+/// Shu–Osher coefficients of an explicit Runge–Kutta scheme.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShuOsherTableau<T> {
+    /// Name used in output.
+    pub name: &'static str,
+    /// Order of accuracy.
+    pub order: usize,
+    /// α[i-1][k] for stage i = 1..s, k = 0..i-1.
+    pub alpha: Vec<Vec<T>>,
+    /// β[i-1][k] likewise.
+    pub beta: Vec<Vec<T>>,
+    /// Stable CFL number of the scheme relative to forward Euler (the SSP
+    /// coefficient for SSP schemes).
+    pub cfl_factor: T,
+}
+
+impl<T: Real> ShuOsherTableau<T> {
+    /// Number of stages s.
+    pub fn stages(&self) -> usize {
+        self.alpha.len()
+    }
+
+    /// Stage abscissae c_0..c_{s-1}.
+    pub fn abscissae(&self) -> Vec<T> {
+        let s = self.stages();
+        let mut c = vec![T::zero(); s + 1];
+        for i in 1..=s {
+            let mut ci = T::zero();
+            for k in 0..i {
+                ci += self.alpha[i - 1][k] * c[k] + self.beta[i - 1][k];
+            }
+            c[i] = ci;
+        }
+        c
+    }
+
+    fn from_f64(
+        name: &'static str,
+        order: usize,
+        cfl: f64,
+        alpha: &[&[f64]],
+        beta: &[&[f64]],
+    ) -> Self {
+        let conv = |m: &[&[f64]]| {
+            m.iter()
+                .map(|r| r.iter().map(|&x| T::of(x)).collect())
+                .collect()
+        };
+        Self {
+            name,
+            order,
+            alpha: conv(alpha),
+            beta: conv(beta),
+            cfl_factor: T::of(cfl),
+        }
+    }
+}
+
+/// Third-order strong-stability-preserving Runge–Kutta (Shu–Osher), the
+/// paper's scheme.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SspRk3;
+/// Second-order SSP Runge–Kutta (Heun).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SspRk2;
+/// Forward Euler.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ForwardEuler;
+/// The classical four-stage, fourth-order Runge–Kutta scheme (not SSP).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ClassicalRk4;
+
+impl<T: Real> From<SspRk3> for ShuOsherTableau<T> {
+    fn from(_: SspRk3) -> Self {
+        Self::from_f64(
+            "ssp-rk3",
+            3,
+            1.0,
+            &[&[1.0], &[0.75, 0.25], &[1.0 / 3.0, 0.0, 2.0 / 3.0]],
+            &[&[1.0], &[0.0, 0.25], &[0.0, 0.0, 2.0 / 3.0]],
+        )
+    }
+}
+
+impl<T: Real> From<SspRk2> for ShuOsherTableau<T> {
+    fn from(_: SspRk2) -> Self {
+        Self::from_f64(
+            "ssp-rk2",
+            2,
+            1.0,
+            &[&[1.0], &[0.5, 0.5]],
+            &[&[1.0], &[0.0, 0.5]],
+        )
+    }
+}
+
+impl<T: Real> From<ForwardEuler> for ShuOsherTableau<T> {
+    fn from(_: ForwardEuler) -> Self {
+        Self::from_f64("forward-euler", 1, 1.0, &[&[1.0]], &[&[1.0]])
+    }
+}
+
+impl<T: Real> From<ClassicalRk4> for ShuOsherTableau<T> {
+    fn from(_: ClassicalRk4) -> Self {
+        Self::from_f64(
+            "rk4",
+            4,
+            1.0,
+            &[
+                &[1.0],
+                &[1.0, 0.0],
+                &[1.0, 0.0, 0.0],
+                &[-1.0 / 3.0, 1.0 / 3.0, 2.0 / 3.0, 1.0 / 3.0],
+            ],
+            &[
+                &[0.5],
+                &[0.0, 0.5],
+                &[0.0, 0.0, 1.0],
+                &[0.0, 0.0, 0.0, 1.0 / 6.0],
+            ],
+        )
+    }
+}
+
+/// An explicit Runge–Kutta integrator with preallocated stage storage:
+/// [`RungeKutta::step`] does not allocate.
+#[derive(Debug, Clone)]
+pub struct RungeKutta<T> {
+    tableau: ShuOsherTableau<T>,
+    c: Vec<T>,
+    stages: Vec<Vec<T>>,
+    rates: Vec<Vec<T>>,
+}
+
+impl<T: Real> RungeKutta<T> {
+    /// An integrator for systems with `len` unknowns.
+    pub fn new(tableau: ShuOsherTableau<T>, len: usize) -> Self {
+        let s = tableau.stages();
+        Self {
+            c: tableau.abscissae(),
+            stages: vec![vec![T::zero(); len]; s + 1],
+            rates: vec![vec![T::zero(); len]; s],
+            tableau,
+        }
+    }
+
+    /// The scheme.
+    pub fn tableau(&self) -> &ShuOsherTableau<T> {
+        &self.tableau
+    }
+
+    /// One step from (t, u). The first stage's right-hand side is evaluated
+    /// at u^n, then `choose_dt(max_wave_speed)` fixes dt (so a CFL condition
+    /// costs no extra pass). `u` is overwritten only if every stage succeeds.
+    /// Returns dt.
+    pub fn step<S: SemiDiscretization<T>>(
+        &mut self,
+        sd: &mut S,
+        t: T,
+        u: &mut [T],
+        choose_dt: impl FnOnce(T) -> Result<T, NumericsError>,
+        hook: &mut dyn StageHook<T>,
+    ) -> Result<T, NumericsError> {
+        let s = self.tableau.stages();
+        self.stages[0].copy_from_slice(u);
+        let speed = sd.rhs(t, &self.stages[0], &mut self.rates[0])?;
+        let dt = choose_dt(speed)?;
+        for i in 1..=s {
+            let (done, rest) = self.stages.split_at_mut(i);
+            let target = &mut rest[0];
+            let alpha = &self.tableau.alpha[i - 1];
+            let beta = &self.tableau.beta[i - 1];
+            target.iter_mut().for_each(|x| *x = T::zero());
+            for k in 0..i {
+                let (a, b) = (alpha[k], beta[k] * dt);
+                if a != T::zero() {
+                    for (x, y) in target.iter_mut().zip(&done[k]) {
+                        *x += a * *y;
+                    }
+                }
+                if b != T::zero() {
+                    for (x, y) in target.iter_mut().zip(&self.rates[k]) {
+                        *x += b * *y;
+                    }
+                }
+            }
+            let ti = t + self.c[i] * dt;
+            hook.after_stage(ti, target)?;
+            if i < s {
+                sd.rhs(ti, &self.stages[i], &mut self.rates[i])?;
+            }
+        }
+        u.copy_from_slice(&self.stages[s]);
+        Ok(dt)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// du/dt = λ u + cos t, exact solution known; check the observed order.
+    struct Linear;
+    impl SemiDiscretization<f64> for Linear {
+        fn len(&self) -> usize {
+            1
+        }
+        fn rhs(&mut self, t: f64, u: &[f64], du: &mut [f64]) -> Result<f64, NumericsError> {
+            du[0] = -u[0] + t.cos();
+            Ok(1.0)
+        }
+    }
+
+    fn exact(t: f64) -> f64 {
+        // u(0) = 1: u = (cos t + sin t)/2 + e^{-t}/2
+        0.5 * (t.cos() + t.sin()) + 0.5 * (-t).exp()
+    }
+
+    fn error(tableau: ShuOsherTableau<f64>, n: usize) -> f64 {
+        let mut rk = RungeKutta::new(tableau, 1);
+        let mut u = [1.0];
+        let dt = 2.0 / n as f64;
+        let mut t = 0.0;
+        for _ in 0..n {
+            rk.step(&mut Linear, t, &mut u, |_| Ok(dt), &mut NoHook)
+                .unwrap();
+            t += dt;
+        }
+        (u[0] - exact(2.0)).abs()
+    }
+
+    #[test]
+    fn schemes_reach_their_order() {
+        let schemes: [ShuOsherTableau<f64>; 4] = [
+            ForwardEuler.into(),
+            SspRk2.into(),
+            SspRk3.into(),
+            ClassicalRk4.into(),
+        ];
+        for s in schemes {
+            let order = s.order as f64;
+            let e1 = error(s.clone(), 40);
+            let e2 = error(s.clone(), 80);
+            let observed = (e1 / e2).log2();
+            assert!(
+                (observed - order).abs() < 0.15,
+                "{}: observed {observed}",
+                s.name
+            );
+            assert!((s.abscissae()[s.stages()] - 1.0).abs() < 1e-15);
+        }
+    }
+}
