@@ -74,6 +74,7 @@ pub struct DgOperator<T: Real, L: BalanceLaw<T>, F, S, B> {
     left_trace: Vec<State<T>>,
     right_trace: Vec<State<T>>,
     interface_flux: Vec<State<T>>,
+    interface_jump: Vec<State<T>>,
     states: Vec<State<T>>,
     gradients: Vec<State<T>>,
     sources: Vec<State<T>>,
@@ -129,6 +130,7 @@ where
             left_trace: vec![State::zeros(); ne],
             right_trace: vec![State::zeros(); ne],
             interface_flux: vec![State::zeros(); ne + 1],
+            interface_jump: vec![State::zeros(); ne + 1],
             states: vec![State::zeros(); nq],
             gradients: vec![State::zeros(); nq],
             sources: vec![State::zeros(); nq],
@@ -278,8 +280,23 @@ where
         self.interface_flux[ne] = fl;
         max_speed = max_speed.max(sl);
 
-        // Volume and source integrals, element by element.
+        // A gradient-dependent source N(u) ∂z u also sees the jumps of u_h:
+        // the interface delta N(ū) [u] is shared equally by the two
+        // neighbours (central path of the non-conservative product).
         let gradients = self.law.source_uses_gradient();
+        if gradients {
+            let half = T::of(0.5);
+            self.interface_jump[0] = State::zeros();
+            self.interface_jump[ne] = State::zeros();
+            for i in 1..ne {
+                let (ul, ur) = (self.right_trace[i - 1], self.left_trace[i]);
+                let mean = (ul + ur) * half;
+                let n = self.law.source_gradient_matrix(&mean, &self.points_node[i]);
+                self.interface_jump[i] = n * (ur - ul) * half;
+            }
+        }
+
+        // Volume and source integrals, element by element.
         let e_ref = &self.element;
         for e in 0..ne {
             let jac = self.inv_half_width[e];
@@ -326,8 +343,14 @@ where
                     *a += f * e_ref.w_dphi[row + j] + s * e_ref.w_phi[row + j];
                 }
             }
-            let fr = self.interface_flux[e + 1];
-            let fl = self.interface_flux[e];
+            let mut fr = self.interface_flux[e + 1];
+            let mut fl = self.interface_flux[e];
+            if gradients {
+                // +jump φ_j(1) enters like -F*: subtract it from F*_{e+1/2};
+                // +jump φ_j(-1) enters like +F* φ_j(-1): add it to F*_{e-1/2}.
+                fr -= self.interface_jump[e + 1];
+                fl += self.interface_jump[e];
+            }
             for (j, a) in acc.iter().enumerate().take(m) {
                 let mut r = *a - fr;
                 if j % 2 == 0 {

@@ -39,6 +39,14 @@ pub trait BalanceLaw<T: Real> {
         false
     }
 
+    /// N(u) = ∂S/∂(∂z u), the non-conservative part of a gradient-dependent
+    /// source (S = S0(u) + N(u) ∂z u). The DG operator uses it to account for
+    /// the jumps of the discrete solution at interfaces, without which such a
+    /// source is only O(h^k) consistent. Zero by default.
+    fn source_gradient_matrix(&self, _u: &State<T>, _p: &Self::Point) -> Matrix2<T> {
+        Matrix2::zeros()
+    }
+
     /// Eigenvalues of the flux Jacobian, ascending: [λ-, λ+].
     fn eigenvalues(&self, u: &State<T>, p: &Self::Point) -> [T; 2];
 

@@ -306,6 +306,12 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T>
         true
     }
 
+    fn source_gradient_matrix(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
+        // -s ν ∂z ln R0 (Q_z - U A_z)
+        let k = self.shear * self.vessel.fluid.kinematic_viscosity() * p.dln_radius;
+        Matrix2::new(T::zero(), T::zero(), k * u[1] / u[0], -k)
+    }
+
     #[inline]
     fn eigenvalues(&self, u: &State<T>, p: &Self::Point) -> [T; 2] {
         let a = self.alpha + p.alpha_correction;

@@ -1,0 +1,170 @@
+//! Acceptance 1: observed L2 convergence order >= k + 0.8 for k = 1, 2, 3,
+//! both models, against a manufactured solution on a smooth stenotic R0(z).
+//!
+//! The exact solution and its forcing come from `tests/common/mms.rs`,
+//! derived symbolically with sympy from the equations of SPEC section 4
+//! (see `tests/common/mms_derivation.py`); nothing here is computed by the
+//! code under test except the numerical solution.
+
+mod common;
+
+use bloodflow1d::basis::gauss_legendre;
+use bloodflow1d::prelude::*;
+use bloodflow1d::source::{Forced, Pointwise};
+use common::mms;
+
+/// The manufactured geometry as a user-defined [`Geometry`].
+#[derive(Clone, Copy)]
+struct MmsGeometry;
+
+impl Geometry<f64> for MmsGeometry {
+    fn length(&self) -> f64 {
+        mms::LENGTH
+    }
+    fn radius(&self, z: f64) -> f64 {
+        mms::r0(z)
+    }
+    fn radius_derivative(&self, z: f64) -> f64 {
+        mms::dr0(z)
+    }
+    fn radius_second_derivative(&self, z: f64) -> f64 {
+        mms::d2r0(z)
+    }
+}
+
+type MmsVessel = Vessel<f64, MmsGeometry, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
+
+fn vessel() -> MmsVessel {
+    Vessel::new(
+        MmsGeometry,
+        SqrtAreaWall::new(mms::STIFFNESS_G, 0.0).unwrap(),
+        PowerLawProfile::from_gamma(mms::GAMMA).unwrap(),
+        Fluid::new(mms::RHO, mms::NU).unwrap(),
+    )
+    .unwrap()
+}
+
+const FINAL_TIME: f64 = 0.25;
+
+fn exact_state(z: f64, t: f64) -> State<f64> {
+    let [a, q] = mms::exact(z, t);
+    State::new(a, q)
+}
+
+/// Relative L2 errors of A and Q at FINAL_TIME, measured with a 12-point
+/// Gauss rule per element.
+fn errors<M: Model<f64>>(
+    model: M,
+    forcing: fn(f64, f64) -> [f64; 2],
+    elements: usize,
+    degree: usize,
+) -> [f64; 2] {
+    let forced = Forced::new(Pointwise, move |z: f64, t: f64| {
+        let [f0, f1] = forcing(z, t);
+        State::new(f0, f1)
+    });
+    let builder = SolverBuilder::new(model)
+        .elements(elements)
+        .degree(degree)
+        .cfl(0.4)
+        .inlet(BoundaryCondition::exterior_state(|t| exact_state(0.0, t)))
+        .outlet(BoundaryCondition::exterior_state(|t| exact_state(mms::LENGTH, t)))
+        .initial_state(|z| exact_state(z, 0.0))
+        .source_discretization(forced);
+    // The time error must stay below the spatial one: SSP-RK3 for k <= 2,
+    // the classical fourth-order scheme for k = 3.
+    let builder = if degree >= 3 {
+        builder.time_stepper(ClassicalRk4)
+    } else {
+        builder
+    };
+    let mut solver = builder.build().unwrap();
+    solver.advance_to(FINAL_TIME).unwrap();
+    assert!((solver.time() - FINAL_TIME).abs() < 1e-12);
+
+    let (x, w) = gauss_legendre(12);
+    let mut err = [0.0; 2];
+    let mut norm = [0.0; 2];
+    let nodes = solver.mesh().nodes().to_vec();
+    for e in 0..elements {
+        let (z0, z1) = (nodes[e], nodes[e + 1]);
+        for (xq, wq) in x.iter().zip(&w) {
+            let z = 0.5 * (z0 + z1) + 0.5 * (z1 - z0) * xq;
+            let (u, _) = solver.state_at(z).unwrap();
+            let ex = exact_state(z, FINAL_TIME);
+            for v in 0..2 {
+                err[v] += wq * 0.5 * (z1 - z0) * (u[v] - ex[v]).powi(2);
+                norm[v] += wq * 0.5 * (z1 - z0) * ex[v].powi(2);
+            }
+        }
+    }
+    [(err[0] / norm[0]).sqrt(), (err[1] / norm[1]).sqrt()]
+}
+
+fn check_order<M: Model<f64>>(
+    name: &str,
+    make: impl Fn() -> M,
+    forcing: fn(f64, f64) -> [f64; 2],
+    degree: usize,
+    meshes: &[usize],
+) {
+    let errs: Vec<[f64; 2]> = meshes
+        .iter()
+        .map(|&n| errors(make(), forcing, n, degree))
+        .collect();
+    for i in 1..meshes.len() {
+        let ratio = meshes[i] as f64 / meshes[i - 1] as f64;
+        let order: Vec<f64> = (0..2)
+            .map(|v| (errs[i - 1][v] / errs[i][v]).ln() / ratio.ln())
+            .collect();
+        eprintln!(
+            "{name} k={degree} N={}: errors A {:.3e} Q {:.3e}, orders {:.2} {:.2}",
+            meshes[i], errs[i][0], errs[i][1], order[0], order[1]
+        );
+        if i == meshes.len() - 1 {
+            for (v, o) in order.iter().enumerate() {
+                assert!(
+                    *o >= degree as f64 + 0.8,
+                    "{name} k={degree}: observed order {o:.3} of variable {v} < k + 0.8 \
+                     (errors {:?})",
+                    errs
+                );
+            }
+        }
+    }
+}
+
+const MESHES: [&[usize]; 3] = [&[10, 20, 40, 80], &[10, 20, 40, 80, 160], &[8, 16, 32, 64]];
+
+#[test]
+fn classical_model_converges_at_order_k_plus_one() {
+    for k in 1..=3 {
+        check_order(
+            "classical",
+            || ClassicalModel::new(vessel()),
+            mms::forcing_classical,
+            k,
+            MESHES[k - 1],
+        );
+    }
+}
+
+#[test]
+fn extended_model_converges_at_order_k_plus_one() {
+    for k in 1..=3 {
+        check_order(
+            "extended",
+            || ExtendedModel::new(vessel()),
+            mms::forcing_extended,
+            k,
+            MESHES[k - 1],
+        );
+    }
+}
+
+/// The forcing is specific to each model: the wrong one must not converge.
+#[test]
+fn wrong_forcing_does_not_converge() {
+    let e = errors(ExtendedModel::new(vessel()), mms::forcing_classical, 40, 2);
+    assert!(e[1] > 1e-3, "extended model with classical forcing: error {e:?}");
+}

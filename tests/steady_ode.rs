@@ -1,0 +1,178 @@
+//! Acceptance 2: the time-marched steady state of the paper's 50 % case
+//! (γ = 2 and γ = 9, both models) matches an independent integration of the
+//! steady ODE.
+//!
+//! Steady flow has Q constant. The momentum equation of SPEC section 4 then
+//! gives (the α_c' terms of flux and source cancel)
+//!
+//!   A_z [c^2 - a U^2 - e s ν U ∂z ln R0] = -K_R U + (G/ρ) A √π R0'
+//!                                          - e s ν Q ∂z^2 ln R0,
+//!
+//! with c^2 = G √A/(2ρ), a = α + e α_c, e = 1 for the extended model and 0
+//! for the classical one. It is integrated here from the outlet (p = 0)
+//! towards the inlet with RK4 and 120 000 steps. Everything below is
+//! written from the SPEC formulas, not from the library.
+
+use bloodflow1d::prelude::*;
+
+const RHO: f64 = 1.055;
+const NU: f64 = 0.04;
+const L: f64 = 6.0;
+const RMAX: f64 = 0.18;
+const SEVERITY: f64 = 0.5;
+const H: f64 = 0.06;
+const E: f64 = 5.02e6;
+const SIGMA: f64 = 0.5;
+const PEAK_VELOCITY: f64 = 45.0;
+
+/// R0, R0', R0'' of the paper's stenosis (derivatives by hand).
+fn geometry(z: f64) -> (f64, f64, f64) {
+    let d = z - 2.5;
+    let e1 = (-0.5 * d * d).exp();
+    let g = z - 3.4 + 0.95 * e1;
+    let g1 = 1.0 - 0.95 * d * e1;
+    let g2 = -0.95 * e1 * (1.0 - d * d);
+    let b = (-50.0 * g.powi(4)).exp();
+    let b1 = -200.0 * g.powi(3) * g1 * b;
+    let b2 = (-600.0 * g * g * g1 * g1 - 200.0 * g.powi(3) * g2) * b + (-200.0 * g.powi(3) * g1) * b1;
+    (
+        RMAX * (1.0 - SEVERITY * b),
+        -RMAX * SEVERITY * b1,
+        -RMAX * SEVERITY * b2,
+    )
+}
+
+/// Q of a Poiseuille profile with the given peak velocity.
+fn inflow() -> f64 {
+    std::f64::consts::PI * RMAX * RMAX * PEAK_VELOCITY / 2.0
+}
+
+struct Reference {
+    z: Vec<f64>,
+    velocity: Vec<f64>,
+    pressure: Vec<f64>,
+}
+
+fn reference(gamma: f64, extended: bool) -> Reference {
+    let pi = std::f64::consts::PI;
+    let g_stiff = H * E / ((1.0 - SIGMA * SIGMA) * RMAX * RMAX) / pi.sqrt();
+    let alpha = (gamma + 2.0) / (gamma + 1.0);
+    let s = gamma + 2.0;
+    let k_r = 2.0 * pi * s * NU;
+    let q = inflow();
+    let ext = if extended { 1.0 } else { 0.0 };
+    let rhs = |z: f64, a: f64| {
+        let (r0, r1, r2) = geometry(z);
+        let dln = r1 / r0;
+        let d2ln = r2 / r0 - dln * dln;
+        let alpha_c = -2.0 / 35.0 * r1 * r1;
+        let coef = alpha + ext * alpha_c;
+        let u = q / a;
+        let c2 = g_stiff * a.sqrt() / (2.0 * RHO);
+        let num = -k_r * u + g_stiff / RHO * a * pi.sqrt() * r1 - ext * s * NU * q * d2ln;
+        let den = c2 - coef * u * u - ext * s * NU * u * dln;
+        num / den
+    };
+    let pressure = |z: f64, a: f64| {
+        let (r0, r1, _) = geometry(z);
+        g_stiff * (a.sqrt() - pi.sqrt() * r0) + ext * s * RHO * NU * (q / a) * (r1 / r0)
+    };
+    // Outlet: p(A, Q) = 0, solved by Newton (p is monotone in A).
+    let mut a = pi * geometry(L).0.powi(2);
+    for _ in 0..50 {
+        let h = 1e-7 * a;
+        let dp = (pressure(L, a + h) - pressure(L, a - h)) / (2.0 * h);
+        a -= pressure(L, a) / dp;
+    }
+    let n = 120_000;
+    let dz = L / n as f64;
+    let mut zs = vec![L];
+    let mut areas = vec![a];
+    let mut z = L;
+    for _ in 0..n {
+        let h = -dz;
+        let k1 = rhs(z, a);
+        let k2 = rhs(z + 0.5 * h, a + 0.5 * h * k1);
+        let k3 = rhs(z + 0.5 * h, a + 0.5 * h * k2);
+        let k4 = rhs(z + h, a + h * k3);
+        a += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        z += h;
+        zs.push(z.max(0.0));
+        areas.push(a);
+    }
+    zs.reverse();
+    areas.reverse();
+    Reference {
+        velocity: areas.iter().map(|a| q / a).collect(),
+        pressure: zs.iter().zip(&areas).map(|(z, a)| pressure(*z, *a)).collect(),
+        z: zs,
+    }
+}
+
+type StenosisVessel = Vessel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
+
+fn vessel(gamma: f64) -> StenosisVessel {
+    Vessel::new(
+        PaperStenosis::new(L, RMAX, SEVERITY).unwrap(),
+        SqrtAreaWall::thin_shell(H, E, SIGMA, RMAX, 0.0).unwrap(),
+        PowerLawProfile::from_gamma(gamma).unwrap(),
+        Fluid::new(RHO, NU).unwrap(),
+    )
+    .unwrap()
+}
+
+fn compare<M: Model<f64>>(model: M, gamma: f64, extended: bool) {
+    let mut solver = SolverBuilder::new(model)
+        .elements(100)
+        .degree(5)
+        .initial_condition(InitialCondition::UniformFlow(inflow()))
+        .inlet(BoundaryCondition::poiseuille_peak_velocity(PEAK_VELOCITY))
+        .outlet(BoundaryCondition::pressure(0.0))
+        .build()
+        .unwrap();
+    let report = solver
+        .run_to_steady(SteadyCriterion {
+            tolerance: 1e-6,
+            max_time: 10.0,
+        })
+        .unwrap();
+    let r = reference(gamma, extended);
+    let dp = r.pressure[0] - r.pressure[r.pressure.len() - 1];
+    let (mut eu, mut ep) = (0.0f64, 0.0f64);
+    // every 200th ODE node: 601 points 0.01 apart
+    for i in (0..r.z.len()).step_by(200) {
+        let s = solver.evaluate(r.z[i]).unwrap();
+        eu = eu.max((s.velocity - r.velocity[i]).abs() / r.velocity[i]);
+        ep = ep.max((s.pressure - r.pressure[i]).abs() / dp);
+    }
+    eprintln!(
+        "{} gamma={gamma}: t={:.3} steps={} residual={:.2e}; max rel err U {eu:.2e}, p/dp {ep:.2e}, p(0)={:.4}",
+        solver.model().name(),
+        report.t,
+        report.steps,
+        report.residual,
+        r.pressure[0]
+    );
+    assert!(eu <= 1e-4, "velocity error {eu:e}");
+    assert!(ep <= 1e-3, "pressure error {ep:e} of p(0) - p(L)");
+}
+
+#[test]
+fn classical_steady_state_matches_ode_gamma_2() {
+    compare(ClassicalModel::new(vessel(2.0)), 2.0, false);
+}
+
+#[test]
+fn classical_steady_state_matches_ode_gamma_9() {
+    compare(ClassicalModel::new(vessel(9.0)), 9.0, false);
+}
+
+#[test]
+fn extended_steady_state_matches_ode_gamma_2() {
+    compare(ExtendedModel::new(vessel(2.0)), 2.0, true);
+}
+
+#[test]
+fn extended_steady_state_matches_ode_gamma_9() {
+    compare(ExtendedModel::new(vessel(9.0)), 9.0, true);
+}
