@@ -71,7 +71,9 @@ pub enum BoundaryCondition<T> {
     /// Pressure p(t) (for the extended model the total p = p1 + p2).
     /// The paper's zero-stress outlet is `Pressure(0.0.into())`.
     Pressure(Waveform<T>),
-    /// Transparent boundary: no incoming wave (u_b = u_i).
+    /// Absorbing boundary: the incoming characteristic keeps its value at
+    /// the rest state (A0, 0), so no wave enters; outgoing waves leave
+    /// without reflection (to first order in their amplitude).
     NonReflecting,
     /// A given exterior state u_ext(t), imposed weakly through the numerical
     /// flux F*(u_ext, u_i) (for manufactured solutions and nesting).
@@ -114,8 +116,7 @@ const CURVE_STEPS: usize = 8;
 /// Newton iterations allowed for a pressure condition.
 const NEWTON_ITERATIONS: usize = 50;
 
-fn fail<T: Real>(side: Side, t: T, z: T, reason: impl Into<String>) -> NumericsError {
-    let _ = side;
+fn fail<T: Real>(_side: Side, t: T, z: T, reason: impl Into<String>) -> NumericsError {
     NumericsError::Boundary {
         t: t.as_f64(),
         z: z.as_f64(),
@@ -123,28 +124,32 @@ fn fail<T: Real>(side: Side, t: T, z: T, reason: impl Into<String>) -> NumericsE
     }
 }
 
-/// Incoming-family eigenvalue at a boundary: λ+ enters at the left end,
-/// λ- at the right end.
-#[inline]
-fn incoming<T: Real, M: Model<T>>(model: &M, side: Side, u: &State<T>, p: &M::Point) -> T {
-    let l = model.eigenvalues(u, p);
+/// Index of the family entering the domain: λ+ at the left end, λ- at the
+/// right end.
+fn incoming_family(side: Side) -> usize {
     match side {
-        Side::Left => l[1],
-        Side::Right => l[0],
+        Side::Left => 1,
+        Side::Right => 0,
     }
 }
 
-/// Follows dA/dQ = 1/λ_in from `start` to Q = q.
+#[inline]
+fn eigenvalue<T: Real, M: Model<T>>(model: &M, family: usize, a: T, q: T, p: &M::Point) -> T {
+    model.eigenvalues(&State::new(a, q), p)[family]
+}
+
+/// Follows the integral curve of r = (1, λ_family) from `start` to Q = q
+/// (dA/dQ = 1/λ).
 fn curve_to_flow<T: Real, M: Model<T>>(
     model: &M,
-    side: Side,
+    family: usize,
     start: &State<T>,
     q: T,
     p: &M::Point,
 ) -> State<T> {
     let h = (q - start[1]) / T::of_usize(CURVE_STEPS);
     let half = T::of(0.5);
-    let rate = |a: T, q: T| T::one() / incoming(model, side, &State::new(a, q), p);
+    let rate = |a: T, q: T| T::one() / eigenvalue(model, family, a, q, p);
     let (mut a, mut qq) = (start[0], start[1]);
     for _ in 0..CURVE_STEPS {
         let k1 = rate(a, qq);
@@ -157,17 +162,18 @@ fn curve_to_flow<T: Real, M: Model<T>>(
     State::new(a, q)
 }
 
-/// Follows dQ/dA = λ_in from `start` to area `a`.
+/// Follows the integral curve of r = (1, λ_family) from `start` to area `a`
+/// (dQ/dA = λ).
 fn curve_to_area<T: Real, M: Model<T>>(
     model: &M,
-    side: Side,
+    family: usize,
     start: &State<T>,
     a: T,
     p: &M::Point,
 ) -> State<T> {
     let h = (a - start[0]) / T::of_usize(CURVE_STEPS);
     let half = T::of(0.5);
-    let rate = |a: T, q: T| incoming(model, side, &State::new(a, q), p);
+    let rate = |a: T, q: T| eigenvalue(model, family, a, q, p);
     let (mut aa, mut q) = (start[0], start[1]);
     for _ in 0..CURVE_STEPS {
         let k1 = rate(aa, q);
@@ -178,6 +184,32 @@ fn curve_to_area<T: Real, M: Model<T>>(
         aa += h;
     }
     State::new(a, q)
+}
+
+/// Newton's method for the area a at which g(curve(a)) = 0, where the curve
+/// is that of the incoming family through the interior state; `slope`
+/// gives dg/da along the curve.
+fn solve_on_curve<T: Real, M: Model<T>>(
+    model: &M,
+    family: usize,
+    interior: &State<T>,
+    p: &M::Point,
+    g: impl Fn(&State<T>) -> T,
+    slope: impl Fn(&State<T>) -> T,
+) -> Option<State<T>> {
+    let mut u = *interior;
+    for _ in 0..NEWTON_ITERATIONS {
+        let step = g(&u) / slope(&u);
+        let next = u[0] - step;
+        if !(next > T::zero() && next.is_finite()) {
+            return None;
+        }
+        u = curve_to_area(model, family, interior, next, p);
+        if step.abs() <= T::of(4.0) * T::epsilon() * next {
+            return Some(u);
+        }
+    }
+    None
 }
 
 impl<T: Real> BoundaryCondition<T> {
@@ -196,6 +228,7 @@ impl<T: Real> BoundaryCondition<T> {
             Side::Left => T::zero(),
             Side::Right => model.length(),
         };
+        let family = incoming_family(side);
         let check_subsonic = || {
             let [lm, lp] = model.eigenvalues(interior, p);
             if lm < T::zero() && lp > T::zero() {
@@ -213,48 +246,60 @@ impl<T: Real> BoundaryCondition<T> {
             }
         };
         let state = match self {
-            Self::NonReflecting => *interior,
+            Self::NonReflecting => {
+                check_subsonic()?;
+                // Outgoing invariant from the interior, incoming invariant of
+                // the rest state (A0, 0): u_b is where the incoming-family
+                // curve through u_i meets the outgoing-family curve through
+                // the rest state.
+                let rest = State::new(model.reference_area(p), T::zero());
+                let out = 1 - family;
+                solve_on_curve(
+                    model,
+                    family,
+                    interior,
+                    p,
+                    |u| u[1] - curve_to_area(model, out, &rest, u[0], p)[1],
+                    |u| {
+                        let v = curve_to_area(model, out, &rest, u[0], p);
+                        eigenvalue(model, family, u[0], u[1], p)
+                            - eigenvalue(model, out, v[0], v[1], p)
+                    },
+                )
+                .ok_or_else(|| fail(side, t, z, "no non-reflecting boundary state found"))?
+            }
             Self::ExteriorState(f) => f(t),
             Self::Flow(w) => {
                 check_subsonic()?;
-                curve_to_flow(model, side, interior, w.at(t), p)
+                curve_to_flow(model, family, interior, w.at(t), p)
             }
             Self::PoiseuillePeakVelocity(w) => {
                 check_subsonic()?;
                 let q = model.reference_area(p) * w.at(t) * T::of(0.5);
-                curve_to_flow(model, side, interior, q, p)
+                curve_to_flow(model, family, interior, q, p)
             }
             Self::Pressure(w) => {
                 check_subsonic()?;
                 let target = w.at(t);
-                let g = |u: &State<T>| model.pressure(u, p) - target;
-                let mut a = interior[0];
-                let mut u = *interior;
-                let mut converged = false;
-                for _ in 0..NEWTON_ITERATIONS {
-                    let [dpa, dpq] = model.pressure_gradient(&u, p);
-                    let slope = dpa + dpq * incoming(model, side, &u, p);
-                    let step = g(&u) / slope;
-                    let next = a - step;
-                    if !(next > T::zero() && next.is_finite()) {
-                        break;
-                    }
-                    a = next;
-                    u = curve_to_area(model, side, interior, a, p);
-                    if step.abs() <= T::of(4.0) * T::epsilon() * a {
-                        converged = true;
-                        break;
-                    }
-                }
-                if !converged {
-                    return Err(fail(
+                solve_on_curve(
+                    model,
+                    family,
+                    interior,
+                    p,
+                    |u| model.pressure(u, p) - target,
+                    |u| {
+                        let [dpa, dpq] = model.pressure_gradient(u, p);
+                        dpa + dpq * eigenvalue(model, family, u[0], u[1], p)
+                    },
+                )
+                .ok_or_else(|| {
+                    fail(
                         side,
                         t,
                         z,
                         format!("pressure {target:e} could not be reached from the interior state"),
-                    ));
-                }
-                u
+                    )
+                })?
             }
         };
         if !model.is_admissible(&state, p) {

@@ -724,14 +724,34 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>> S
         })
     }
 
-    /// The discrete state (A, Q) and its z-derivative at z in [0, L].
+    /// The discrete state (A, Q) and its z-derivative at z in [0, L]. At an
+    /// element interface (within 1e-9 of the element width) the mean of the
+    /// two traces is returned.
     pub fn state_at(&self, z: T) -> Result<(State<T>, State<T>), Error> {
         let e = self.mesh().locate(z).ok_or_else(|| {
             ParameterError::new("z", z.as_f64(), "a position inside the vessel, [0, L]")
         })?;
         let h2 = self.mesh().width(e) * T::of(0.5);
         let xi = (z - self.mesh().nodes()[e]) / h2 - T::one();
-        Ok(self.operator.evaluate_in(&self.u, e, xi))
+        let here = self.operator.evaluate_in(&self.u, e, xi);
+        // At an interface (up to rounding) the solution is two-valued: use
+        // the mean of both traces, so that the result does not depend on
+        // which side rounding picked.
+        let near = T::of(1e-9);
+        let other = if xi > T::one() - near && e + 1 < self.mesh().elements() {
+            Some(self.operator.evaluate_in(&self.u, e + 1, -T::one()))
+        } else if xi < near - T::one() && e > 0 {
+            Some(self.operator.evaluate_in(&self.u, e - 1, T::one()))
+        } else {
+            None
+        };
+        Ok(match other {
+            Some((v, d)) => {
+                let half = T::of(0.5);
+                ((here.0 + v) * half, (here.1 + d) * half)
+            }
+            None => here,
+        })
     }
 
     /// A, Q, U and p at z in [0, L].

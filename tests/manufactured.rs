@@ -68,7 +68,9 @@ fn errors<M: Model<f64>>(
         .degree(degree)
         .cfl(0.4)
         .inlet(BoundaryCondition::exterior_state(|t| exact_state(0.0, t)))
-        .outlet(BoundaryCondition::exterior_state(|t| exact_state(mms::LENGTH, t)))
+        .outlet(BoundaryCondition::exterior_state(|t| {
+            exact_state(mms::LENGTH, t)
+        }))
         .initial_state(|z| exact_state(z, 0.0))
         .source_discretization(forced);
     // The time error must stay below the spatial one: SSP-RK3 for k <= 2,
@@ -166,5 +168,8 @@ fn extended_model_converges_at_order_k_plus_one() {
 #[test]
 fn wrong_forcing_does_not_converge() {
     let e = errors(ExtendedModel::new(vessel()), mms::forcing_classical, 40, 2);
-    assert!(e[1] > 1e-3, "extended model with classical forcing: error {e:?}");
+    assert!(
+        e[1] > 1e-3,
+        "extended model with classical forcing: error {e:?}"
+    );
 }

@@ -34,7 +34,8 @@ fn geometry(z: f64) -> (f64, f64, f64) {
     let g2 = -0.95 * e1 * (1.0 - d * d);
     let b = (-50.0 * g.powi(4)).exp();
     let b1 = -200.0 * g.powi(3) * g1 * b;
-    let b2 = (-600.0 * g * g * g1 * g1 - 200.0 * g.powi(3) * g2) * b + (-200.0 * g.powi(3) * g1) * b1;
+    let b2 =
+        (-600.0 * g * g * g1 * g1 - 200.0 * g.powi(3) * g2) * b + (-200.0 * g.powi(3) * g1) * b1;
     (
         RMAX * (1.0 - SEVERITY * b),
         -RMAX * SEVERITY * b1,
@@ -104,7 +105,11 @@ fn reference(gamma: f64, extended: bool) -> Reference {
     areas.reverse();
     Reference {
         velocity: areas.iter().map(|a| q / a).collect(),
-        pressure: zs.iter().zip(&areas).map(|(z, a)| pressure(*z, *a)).collect(),
+        pressure: zs
+            .iter()
+            .zip(&areas)
+            .map(|(z, a)| pressure(*z, *a))
+            .collect(),
         z: zs,
     }
 }

@@ -1,3 +1,4 @@
 //! Shared test support.
 #![allow(dead_code)]
+pub mod cases;
 pub mod mms;

@@ -1,0 +1,80 @@
+//! Acceptance 6: the 50 % case computed in CGS and in SI agrees after
+//! conversion to 1e-9 relative (nothing in the library hard-codes a unit).
+
+mod common;
+
+use bloodflow1d::prelude::*;
+use common::cases::{E, H, LENGTH, NU, PEAK_VELOCITY, RHO, RMAX, SIGMA};
+
+const CM: f64 = 0.01; // m
+const DYN_PER_CM2: f64 = 0.1; // Pa
+const G_PER_CM3: f64 = 1000.0; // kg/m^3
+
+fn run(si: bool) -> Vec<Sample<f64>> {
+    let (len, press, dens) = if si {
+        (CM, DYN_PER_CM2, G_PER_CM3)
+    } else {
+        (1.0, 1.0, 1.0)
+    };
+    let geometry = if si {
+        PaperStenosis::with_length_scale(LENGTH * len, RMAX * len, 0.5, len).unwrap()
+    } else {
+        PaperStenosis::new(LENGTH, RMAX, 0.5).unwrap()
+    };
+    let vessel = Vessel::new(
+        geometry,
+        SqrtAreaWall::thin_shell(H * len, E * press, SIGMA, RMAX * len, 0.0).unwrap(),
+        PowerLawProfile::from_gamma(9.0).unwrap(),
+        Fluid::new(RHO * dens, NU * len * len).unwrap(),
+    )
+    .unwrap();
+    let mut s = SolverBuilder::new(ExtendedModel::new(vessel))
+        .elements(60)
+        .degree(3)
+        .inlet(BoundaryCondition::poiseuille_peak_velocity(
+            PEAK_VELOCITY * len,
+        ))
+        .outlet(BoundaryCondition::pressure(0.0))
+        .build()
+        .unwrap();
+    s.run_to_steady(SteadyCriterion {
+        tolerance: 1e-9,
+        max_time: 5.0,
+    })
+    .unwrap();
+    s.sample(601).unwrap()
+}
+
+#[test]
+fn cgs_and_si_runs_agree() {
+    let cgs = run(false);
+    let si = run(true);
+    let p_scale = cgs.iter().map(|s| s.pressure.abs()).fold(0.0, f64::max);
+    for (c, s) in cgs.iter().zip(&si) {
+        let rel = |a: f64, b: f64, scale: f64| (a - b).abs() / scale;
+        assert!(rel(c.z * CM, s.z, s.z.abs().max(1e-300)) < 1e-12 || c.z == 0.0);
+        assert!(
+            rel(c.area * CM * CM, s.area, s.area) < 1e-9,
+            "A at z = {}: {:e}",
+            c.z,
+            rel(c.area * CM * CM, s.area, s.area)
+        );
+        assert!(
+            rel(c.flow * CM.powi(3), s.flow, s.flow) < 1e-9,
+            "Q at z = {}",
+            c.z
+        );
+        assert!(
+            rel(c.velocity * CM, s.velocity, s.velocity) < 1e-9,
+            "U at z = {}",
+            c.z
+        );
+        assert!(
+            rel(c.pressure * DYN_PER_CM2, s.pressure, p_scale * DYN_PER_CM2) < 1e-9,
+            "p at z = {}: {} vs {}",
+            c.z,
+            c.pressure * DYN_PER_CM2,
+            s.pressure
+        );
+    }
+}
