@@ -21,10 +21,9 @@ fn vessel() -> V {
     .unwrap()
 }
 
-fn solver(
-    elements: usize,
-    degree: usize,
-) -> Solver<f64, ExtendedModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>> {
+type Extended = ExtendedModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
+
+fn solver(elements: usize, degree: usize) -> Solver<f64, Extended> {
     SolverBuilder::new(ExtendedModel::new(vessel()))
         .elements(elements)
         .degree(degree)

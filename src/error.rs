@@ -1,10 +1,10 @@
-//! Error types: one enum per layer, wrapped by the crate-level [`Error`].
+//! Error types: one enum per layer, wrapped by the crate-level [`enum@Error`].
 //!
 //! * [`ParameterError`]: a value given to a constructor or builder is outside
 //!   its admissible range (construction time).
 //! * [`NumericsError`]: the discretisation met a state it cannot advance
 //!   (run time, reported in the numerics layer's own terms).
-//! * [`Error`]: what the public API returns; run-time failures are translated
+//! * [`enum@Error`]: what the public API returns; run-time failures are translated
 //!   into physical terms ([`Error::NonPhysicalState`] carries t, z, A and Q).
 
 use thiserror::Error;

@@ -247,7 +247,7 @@ pub struct Tabulated<T> {
 
 impl<T: Real> Tabulated<T> {
     /// Builds the spline through `(z[i], radius[i])`. Requires at least three
-    /// samples, z[0] = 0, strictly increasing z, positive radii, all finite.
+    /// samples, `z[0] = 0`, strictly increasing z, positive radii, all finite.
     pub fn new(z: &[T], radius: &[T]) -> Result<Self, ParameterError> {
         if z.len() != radius.len() {
             return Err(ParameterError::new(

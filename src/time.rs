@@ -48,13 +48,10 @@ pub struct ShuOsherTableau<T> {
     pub name: &'static str,
     /// Order of accuracy.
     pub order: usize,
-    /// α[i-1][k] for stage i = 1..s, k = 0..i-1.
+    /// `alpha[i-1][k]` for stage i = 1..s, k = 0..i-1.
     pub alpha: Vec<Vec<T>>,
-    /// β[i-1][k] likewise.
+    /// `beta[i-1][k]` likewise.
     pub beta: Vec<Vec<T>>,
-    /// Stable CFL number of the scheme relative to forward Euler (the SSP
-    /// coefficient for SSP schemes).
-    pub cfl_factor: T,
 }
 
 impl<T: Real> ShuOsherTableau<T> {
@@ -77,13 +74,7 @@ impl<T: Real> ShuOsherTableau<T> {
         c
     }
 
-    fn from_f64(
-        name: &'static str,
-        order: usize,
-        cfl: f64,
-        alpha: &[&[f64]],
-        beta: &[&[f64]],
-    ) -> Self {
+    fn from_f64(name: &'static str, order: usize, alpha: &[&[f64]], beta: &[&[f64]]) -> Self {
         let conv = |m: &[&[f64]]| {
             m.iter()
                 .map(|r| r.iter().map(|&x| T::of(x)).collect())
@@ -94,7 +85,6 @@ impl<T: Real> ShuOsherTableau<T> {
             order,
             alpha: conv(alpha),
             beta: conv(beta),
-            cfl_factor: T::of(cfl),
         }
     }
 }
@@ -118,7 +108,6 @@ impl<T: Real> From<SspRk3> for ShuOsherTableau<T> {
         Self::from_f64(
             "ssp-rk3",
             3,
-            1.0,
             &[&[1.0], &[0.75, 0.25], &[1.0 / 3.0, 0.0, 2.0 / 3.0]],
             &[&[1.0], &[0.0, 0.25], &[0.0, 0.0, 2.0 / 3.0]],
         )
@@ -127,19 +116,13 @@ impl<T: Real> From<SspRk3> for ShuOsherTableau<T> {
 
 impl<T: Real> From<SspRk2> for ShuOsherTableau<T> {
     fn from(_: SspRk2) -> Self {
-        Self::from_f64(
-            "ssp-rk2",
-            2,
-            1.0,
-            &[&[1.0], &[0.5, 0.5]],
-            &[&[1.0], &[0.0, 0.5]],
-        )
+        Self::from_f64("ssp-rk2", 2, &[&[1.0], &[0.5, 0.5]], &[&[1.0], &[0.0, 0.5]])
     }
 }
 
 impl<T: Real> From<ForwardEuler> for ShuOsherTableau<T> {
     fn from(_: ForwardEuler) -> Self {
-        Self::from_f64("forward-euler", 1, 1.0, &[&[1.0]], &[&[1.0]])
+        Self::from_f64("forward-euler", 1, &[&[1.0]], &[&[1.0]])
     }
 }
 
@@ -148,7 +131,6 @@ impl<T: Real> From<ClassicalRk4> for ShuOsherTableau<T> {
         Self::from_f64(
             "rk4",
             4,
-            1.0,
             &[
                 &[1.0],
                 &[1.0, 0.0],

@@ -102,10 +102,9 @@ fn non_positive_radius_anywhere_is_rejected() {
     }
 }
 
-fn builder() -> SolverBuilder<
-    f64,
-    ExtendedModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>,
-> {
+type Extended = ExtendedModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
+
+fn builder() -> SolverBuilder<f64, Extended> {
     SolverBuilder::new(ExtendedModel::new(stenosis(0.5, 9.0)))
         .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
         .outlet(BoundaryCondition::pressure(0.0))
