@@ -68,8 +68,6 @@ pub struct ReferenceElement<T> {
     pub w_phi: Vec<T>,
     /// w_q φ_j'(ξ_q), stored [q * (k+1) + j].
     pub w_dphi: Vec<T>,
-    /// φ_j(-1) = (-1)^j.
-    pub left: Vec<T>,
 }
 
 impl<T: Real> ReferenceElement<T> {
@@ -98,9 +96,6 @@ impl<T: Real> ReferenceElement<T> {
             dphi,
             w_phi,
             w_dphi,
-            left: (0..m)
-                .map(|j| if j % 2 == 0 { T::one() } else { -T::one() })
-                .collect(),
         }
     }
 

@@ -116,7 +116,7 @@ const CURVE_STEPS: usize = 8;
 /// Newton iterations allowed for a pressure condition.
 const NEWTON_ITERATIONS: usize = 50;
 
-fn fail<T: Real>(_side: Side, t: T, z: T, reason: impl Into<String>) -> NumericsError {
+fn fail<T: Real>(t: T, z: T, reason: impl Into<String>) -> NumericsError {
     NumericsError::Boundary {
         t: t.as_f64(),
         z: z.as_f64(),
@@ -138,6 +138,22 @@ fn eigenvalue<T: Real, M: Model<T>>(model: &M, family: usize, a: T, q: T, p: &M:
     model.eigenvalues(&State::new(a, q), p)[family]
 }
 
+/// Integrates dy/dx = f(x, y) from (x0, y0) to x1 with CURVE_STEPS RK4 steps.
+fn rk4<T: Real>(x0: T, y0: T, x1: T, f: impl Fn(T, T) -> T) -> T {
+    let h = (x1 - x0) / T::of_usize(CURVE_STEPS);
+    let half = T::of(0.5);
+    let (mut x, mut y) = (x0, y0);
+    for _ in 0..CURVE_STEPS {
+        let k1 = f(x, y);
+        let k2 = f(x + half * h, y + half * h * k1);
+        let k3 = f(x + half * h, y + half * h * k2);
+        let k4 = f(x + h, y + h * k3);
+        y += h / T::of(6.0) * (k1 + T::of(2.0) * (k2 + k3) + k4);
+        x += h;
+    }
+    y
+}
+
 /// Follows the integral curve of r = (1, λ_family) from `start` to Q = q
 /// (dA/dQ = 1/λ).
 fn curve_to_flow<T: Real, M: Model<T>>(
@@ -147,18 +163,9 @@ fn curve_to_flow<T: Real, M: Model<T>>(
     q: T,
     p: &M::Point,
 ) -> State<T> {
-    let h = (q - start[1]) / T::of_usize(CURVE_STEPS);
-    let half = T::of(0.5);
-    let rate = |a: T, q: T| T::one() / eigenvalue(model, family, a, q, p);
-    let (mut a, mut qq) = (start[0], start[1]);
-    for _ in 0..CURVE_STEPS {
-        let k1 = rate(a, qq);
-        let k2 = rate(a + half * h * k1, qq + half * h);
-        let k3 = rate(a + half * h * k2, qq + half * h);
-        let k4 = rate(a + h * k3, qq + h);
-        a += h / T::of(6.0) * (k1 + T::of(2.0) * (k2 + k3) + k4);
-        qq += h;
-    }
+    let a = rk4(start[1], start[0], q, |q, a| {
+        T::one() / eigenvalue(model, family, a, q, p)
+    });
     State::new(a, q)
 }
 
@@ -171,18 +178,9 @@ fn curve_to_area<T: Real, M: Model<T>>(
     a: T,
     p: &M::Point,
 ) -> State<T> {
-    let h = (a - start[0]) / T::of_usize(CURVE_STEPS);
-    let half = T::of(0.5);
-    let rate = |a: T, q: T| eigenvalue(model, family, a, q, p);
-    let (mut aa, mut q) = (start[0], start[1]);
-    for _ in 0..CURVE_STEPS {
-        let k1 = rate(aa, q);
-        let k2 = rate(aa + half * h, q + half * h * k1);
-        let k3 = rate(aa + half * h, q + half * h * k2);
-        let k4 = rate(aa + h, q + h * k3);
-        q += h / T::of(6.0) * (k1 + T::of(2.0) * (k2 + k3) + k4);
-        aa += h;
-    }
+    let q = rk4(start[0], start[1], a, |a, q| {
+        eigenvalue(model, family, a, q, p)
+    });
     State::new(a, q)
 }
 
@@ -197,7 +195,11 @@ fn solve_on_curve<T: Real, M: Model<T>>(
     g: impl Fn(&State<T>) -> T,
     slope: impl Fn(&State<T>) -> T,
 ) -> Option<State<T>> {
+    // Converged once a step is below 1e-10 relative; Newton's quadratic
+    // convergence makes the one further step exact to rounding, and a
+    // stricter test could be defeated by rounding noise in g.
     let mut u = *interior;
+    let mut converged = false;
     for _ in 0..NEWTON_ITERATIONS {
         let step = g(&u) / slope(&u);
         let next = u[0] - step;
@@ -205,9 +207,10 @@ fn solve_on_curve<T: Real, M: Model<T>>(
             return None;
         }
         u = curve_to_area(model, family, interior, next, p);
-        if step.abs() <= T::of(4.0) * T::epsilon() * next {
+        if converged {
             return Some(u);
         }
+        converged = step.abs() <= T::of(1e-10) * next;
     }
     None
 }
@@ -235,7 +238,6 @@ impl<T: Real> BoundaryCondition<T> {
                 Ok(())
             } else {
                 Err(fail(
-                    side,
                     t,
                     z,
                     format!(
@@ -266,7 +268,7 @@ impl<T: Real> BoundaryCondition<T> {
                             - eigenvalue(model, out, v[0], v[1], p)
                     },
                 )
-                .ok_or_else(|| fail(side, t, z, "no non-reflecting boundary state found"))?
+                .ok_or_else(|| fail(t, z, "no non-reflecting boundary state found"))?
             }
             Self::ExteriorState(f) => f(t),
             Self::Flow(w) => {
@@ -294,7 +296,6 @@ impl<T: Real> BoundaryCondition<T> {
                 )
                 .ok_or_else(|| {
                     fail(
-                        side,
                         t,
                         z,
                         format!("pressure {target:e} could not be reached from the interior state"),
@@ -304,7 +305,6 @@ impl<T: Real> BoundaryCondition<T> {
         };
         if !model.is_admissible(&state, p) {
             return Err(fail(
-                side,
                 t,
                 z,
                 format!(

@@ -15,15 +15,11 @@
 
 use bloodflow1d::prelude::*;
 
-const RHO: f64 = 1.055;
-const NU: f64 = 0.04;
-const L: f64 = 6.0;
-const RMAX: f64 = 0.18;
+mod common;
+
+use common::cases::{E, H, LENGTH as L, NU, PEAK_VELOCITY, RHO, RMAX, SIGMA, stenosis};
+
 const SEVERITY: f64 = 0.5;
-const H: f64 = 0.06;
-const E: f64 = 5.02e6;
-const SIGMA: f64 = 0.5;
-const PEAK_VELOCITY: f64 = 45.0;
 
 /// R0, R0', R0'' of the paper's stenosis (derivatives by hand).
 fn geometry(z: f64) -> (f64, f64, f64) {
@@ -114,18 +110,6 @@ fn reference(gamma: f64, extended: bool) -> Reference {
     }
 }
 
-type StenosisVessel = Vessel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
-
-fn vessel(gamma: f64) -> StenosisVessel {
-    Vessel::new(
-        PaperStenosis::new(L, RMAX, SEVERITY).unwrap(),
-        SqrtAreaWall::thin_shell(H, E, SIGMA, RMAX, 0.0).unwrap(),
-        PowerLawProfile::from_gamma(gamma).unwrap(),
-        Fluid::new(RHO, NU).unwrap(),
-    )
-    .unwrap()
-}
-
 fn compare<M: Model<f64>>(model: M, gamma: f64, extended: bool) {
     let mut solver = SolverBuilder::new(model)
         .elements(100)
@@ -164,20 +148,20 @@ fn compare<M: Model<f64>>(model: M, gamma: f64, extended: bool) {
 
 #[test]
 fn classical_steady_state_matches_ode_gamma_2() {
-    compare(ClassicalModel::new(vessel(2.0)), 2.0, false);
+    compare(ClassicalModel::new(stenosis(SEVERITY, 2.0)), 2.0, false);
 }
 
 #[test]
 fn classical_steady_state_matches_ode_gamma_9() {
-    compare(ClassicalModel::new(vessel(9.0)), 9.0, false);
+    compare(ClassicalModel::new(stenosis(SEVERITY, 9.0)), 9.0, false);
 }
 
 #[test]
 fn extended_steady_state_matches_ode_gamma_2() {
-    compare(ExtendedModel::new(vessel(2.0)), 2.0, true);
+    compare(ExtendedModel::new(stenosis(SEVERITY, 2.0)), 2.0, true);
 }
 
 #[test]
 fn extended_steady_state_matches_ode_gamma_9() {
-    compare(ExtendedModel::new(vessel(9.0)), 9.0, true);
+    compare(ExtendedModel::new(stenosis(SEVERITY, 9.0)), 9.0, true);
 }
