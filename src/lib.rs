@@ -14,6 +14,7 @@ pub mod geometry;
 pub mod law;
 pub mod mesh;
 pub mod model;
+pub mod radial;
 mod scalar;
 pub mod solver;
 pub mod source;

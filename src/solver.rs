@@ -728,20 +728,26 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>> S
     /// element interface (within 1e-9 of the element width) the mean of the
     /// two traces is returned.
     pub fn state_at(&self, z: T) -> Result<(State<T>, State<T>), Error> {
+        self.field_at(&self.u, z)
+    }
+
+    /// A DG field given by `coefficients` (laid out like [`Solver::coefficients`])
+    /// and its z-derivative at z, with the interface rule of [`Solver::state_at`].
+    fn field_at(&self, coefficients: &[T], z: T) -> Result<(State<T>, State<T>), Error> {
         let e = self.mesh().locate(z).ok_or_else(|| {
             ParameterError::new("z", z.as_f64(), "a position inside the vessel, [0, L]")
         })?;
         let h2 = self.mesh().width(e) * T::of(0.5);
         let xi = (z - self.mesh().nodes()[e]) / h2 - T::one();
-        let here = self.operator.evaluate_in(&self.u, e, xi);
+        let here = self.operator.evaluate_in(coefficients, e, xi);
         // At an interface (up to rounding) the solution is two-valued: use
         // the mean of both traces, so that the result does not depend on
         // which side rounding picked.
         let near = T::of(1e-9);
         let other = if xi > T::one() - near && e + 1 < self.mesh().elements() {
-            Some(self.operator.evaluate_in(&self.u, e + 1, -T::one()))
+            Some(self.operator.evaluate_in(coefficients, e + 1, -T::one()))
         } else if xi < near - T::one() && e > 0 {
-            Some(self.operator.evaluate_in(&self.u, e - 1, T::one()))
+            Some(self.operator.evaluate_in(coefficients, e - 1, T::one()))
         } else {
             None
         };
@@ -752,6 +758,36 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>> S
             }
             None => here,
         })
+    }
+
+    /// The semi-discrete time derivative L(t, u) of the current state, laid
+    /// out like [`Solver::coefficients`] (allocates; for post-processing).
+    pub fn time_derivative(&mut self) -> Result<Vec<T>, Error> {
+        let mut du = vec![T::zero(); self.u.len()];
+        self.operator.rhs(self.t, &self.u, &mut du)?;
+        du.truncate(self.operator.coefficients());
+        Ok(du)
+    }
+
+    /// Cross-section data (A, Q, their z-derivatives and ∂A/∂t of the
+    /// discrete solution) at the given positions, as the input of the
+    /// radial reconstruction ([`crate::radial`]).
+    pub fn sections(&mut self, z: &[T]) -> Result<Vec<crate::radial::Section<T>>, Error> {
+        let rates = self.time_derivative()?;
+        z.iter()
+            .map(|&z| {
+                let (u, du) = self.state_at(z)?;
+                let (ut, _) = self.field_at(&rates, z)?;
+                Ok(crate::radial::Section {
+                    z,
+                    area: u[0],
+                    flow: u[1],
+                    area_z: du[0],
+                    flow_z: du[1],
+                    area_t: ut[0],
+                })
+            })
+            .collect()
     }
 
     /// A, Q, U and p at z in [0, L].

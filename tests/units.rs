@@ -4,13 +4,14 @@
 mod common;
 
 use bloodflow1d::prelude::*;
+use bloodflow1d::radial::{KinematicReconstruction, RadialField};
 use common::cases::{E, H, LENGTH, NU, PEAK_VELOCITY, RHO, RMAX, SIGMA};
 
 const CM: f64 = 0.01; // m
 const DYN_PER_CM2: f64 = 0.1; // Pa
 const G_PER_CM3: f64 = 1000.0; // kg/m^3
 
-fn run(si: bool) -> Vec<Sample<f64>> {
+fn run(si: bool) -> (Vec<Sample<f64>>, RadialField<f64>) {
     let (len, press, dens) = if si {
         (CM, DYN_PER_CM2, G_PER_CM3)
     } else {
@@ -42,13 +43,20 @@ fn run(si: bool) -> Vec<Sample<f64>> {
         max_time: 5.0,
     })
     .unwrap();
-    s.sample(601).unwrap()
+    let samples = s.sample(601).unwrap();
+    // the kinematic radial reconstruction of the same state
+    let z: Vec<f64> = samples.iter().map(|x| x.z).collect();
+    let p: Vec<f64> = samples.iter().map(|x| x.pressure).collect();
+    let sections = s.sections(&z).unwrap();
+    let recon = KinematicReconstruction::new(PowerLawProfile::from_gamma(9.0).unwrap());
+    let field = RadialField::from_sections(&recon, &sections, &p, 21).unwrap();
+    (samples, field)
 }
 
 #[test]
 fn cgs_and_si_runs_agree() {
-    let cgs = run(false);
-    let si = run(true);
+    let (cgs, cgs_field) = run(false);
+    let (si, si_field) = run(true);
     let p_scale = cgs.iter().map(|s| s.pressure.abs()).fold(0.0, f64::max);
     for (c, s) in cgs.iter().zip(&si) {
         let rel = |a: f64, b: f64, scale: f64| (a - b).abs() / scale;
@@ -75,6 +83,23 @@ fn cgs_and_si_runs_agree() {
             c.z,
             c.pressure * DYN_PER_CM2,
             s.pressure
+        );
+    }
+    // radial reconstruction: u_z and u_r scale as velocities
+    let max_abs = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let (uz_scale, ur_scale) = (max_abs(&si_field.axial), max_abs(&si_field.radial));
+    assert!(ur_scale > 0.0);
+    for k in 0..si_field.axial.len() {
+        assert!(
+            (cgs_field.r[k] * CM - si_field.r[k]).abs() <= 1e-9 * si_field.r[k].abs().max(1e-300)
+        );
+        assert!(
+            (cgs_field.axial[k] * CM - si_field.axial[k]).abs() <= 1e-9 * uz_scale,
+            "u_z at {k}"
+        );
+        assert!(
+            (cgs_field.radial[k] * CM - si_field.radial[k]).abs() <= 1e-9 * ur_scale,
+            "u_r at {k}"
         );
     }
 }

@@ -1,0 +1,334 @@
+//! Radial reconstruction: 2D (r, z) velocity data from a 1D solution.
+//!
+//! The 1D models carry only cross-sectional means. With the closure's
+//! profile φ (u_z = U φ(r/R)) and the continuity equation of the
+//! axisymmetric flow,
+//!
+//!   (1/r) ∂r(r u_r) + ∂z u_z = 0,   u_r(0) = 0,
+//!
+//! the radial velocity follows in closed form ([`KinematicReconstruction`]):
+//! with ξ = r/R and M(ξ) = ∫_0^ξ s φ(s) ds (the closure's profile moment),
+//!
+//!   u_r = -(R ∂zU) M(ξ)/ξ + U ∂zR (ξ^2 φ(ξ) - 2 M(ξ))/ξ.
+//!
+//! At the wall (M(1) = 1/2, φ(1) = 0) this is u_r(R) = -(R ∂zU/2 + U ∂zR)
+//! = -(∂zQ)/(2πR), which equals ∂R/∂t = (∂A/∂t)/(2πR) wherever the 1D mass
+//! equation ∂A/∂t + ∂Q/∂z = 0 holds. With [`FlowDivergence::MassEquation`]
+//! (the default) ∂Q/∂z is taken as -∂A/∂t of the discrete solution, so the
+//! reconstructed field moves the wall exactly as the 1D solution does.
+//!
+//! Nothing here depends on units: lengths, velocities and pressures come out
+//! in the units of the 1D solution.
+
+use std::io::Write;
+
+use crate::Real;
+use crate::closure::Closure;
+use crate::error::{Error, ParameterError};
+
+/// The 1D solution at one cross-section.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Section<T> {
+    /// Axial position.
+    pub z: T,
+    /// Area A.
+    pub area: T,
+    /// Flow rate Q.
+    pub flow: T,
+    /// ∂A/∂z.
+    pub area_z: T,
+    /// ∂Q/∂z.
+    pub flow_z: T,
+    /// ∂A/∂t.
+    pub area_t: T,
+}
+
+impl<T: Real> Section<T> {
+    /// Lumen radius R = sqrt(A/π).
+    pub fn radius(&self) -> T {
+        (self.area / T::PI()).sqrt()
+    }
+    /// Mean velocity U = Q/A.
+    pub fn velocity(&self) -> T {
+        self.flow / self.area
+    }
+    /// Wall velocity ∂R/∂t = (∂A/∂t)/(2πR).
+    pub fn wall_velocity(&self) -> T {
+        self.area_t / (T::of(2.0) * T::PI() * self.radius())
+    }
+}
+
+/// Which ∂Q/∂z the reconstruction uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FlowDivergence {
+    /// ∂Q/∂z = -∂A/∂t (the 1D mass equation): u_r(R) = ∂R/∂t exactly.
+    #[default]
+    MassEquation,
+    /// ∂Q/∂z of the 1D solution itself.
+    Solution,
+}
+
+/// The kinematic (continuity-based) reconstruction; see the
+/// [module docs](self).
+///
+/// ```
+/// use bloodflow1d::closure::PowerLawProfile;
+/// use bloodflow1d::radial::{KinematicReconstruction, Section};
+/// let recon = KinematicReconstruction::new(PowerLawProfile::from_gamma(2.0_f64).unwrap());
+/// // a section that is filling: ∂A/∂t > 0, steady mean velocity
+/// let s = Section { z: 0.0, area: 0.1, flow: 2.0, area_z: 0.0, flow_z: -0.3, area_t: 0.3 };
+/// let (uz_axis, ur_axis) = recon.velocity(&s, 0.0).unwrap();
+/// assert_eq!(ur_axis, 0.0);
+/// assert!((uz_axis - 2.0 * s.velocity()).abs() < 1e-12); // Poiseuille: peak = 2 U
+/// let (_, ur_wall) = recon.velocity(&s, s.radius()).unwrap();
+/// assert!((ur_wall - s.wall_velocity()).abs() < 1e-14);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KinematicReconstruction<C> {
+    closure: C,
+    divergence: FlowDivergence,
+}
+
+impl<C> KinematicReconstruction<C> {
+    /// Reconstruction with the profile of `closure`, ∂Q/∂z from the mass equation.
+    pub fn new(closure: C) -> Self {
+        Self {
+            closure,
+            divergence: FlowDivergence::MassEquation,
+        }
+    }
+
+    /// Chooses where ∂Q/∂z comes from.
+    pub fn with_divergence(mut self, divergence: FlowDivergence) -> Self {
+        self.divergence = divergence;
+        self
+    }
+
+    /// The closure.
+    pub fn closure(&self) -> &C {
+        &self.closure
+    }
+}
+
+impl<C> KinematicReconstruction<C> {
+    /// (u_z, u_r) at radius r in [0, R] of the section.
+    pub fn velocity<T: Real>(&self, s: &Section<T>, r: T) -> Result<(T, T), ParameterError>
+    where
+        C: Closure<T>,
+    {
+        let radius = s.radius();
+        if !(r >= T::zero() && r <= radius * (T::one() + T::of(1e-12))) {
+            return Err(ParameterError::new(
+                "r",
+                r.as_f64(),
+                "a radius in [0, R] of the section",
+            ));
+        }
+        let xi = (r / radius).min(T::one());
+        let u = s.velocity();
+        let flow_z = match self.divergence {
+            FlowDivergence::MassEquation => -s.area_t,
+            FlowDivergence::Solution => s.flow_z,
+        };
+        let u_z_mean = (flow_z - u * s.area_z) / s.area;
+        let radius_z = s.area_z / (T::of(2.0) * T::PI() * radius);
+        let phi = self.closure.profile(xi);
+        let axial = u * phi;
+        if xi == T::zero() {
+            return Ok((axial, T::zero()));
+        }
+        let m = self.closure.profile_moment(xi);
+        let radial =
+            (-radius * u_z_mean * m + u * radius_z * (xi * xi * phi - T::of(2.0) * m)) / xi;
+        Ok((axial, radial))
+    }
+}
+
+/// A 2D velocity field on an nz × nr grid that follows the wall:
+/// r_ij = (j/(nr-1)) R(z_i).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RadialField<T> {
+    /// Number of axial stations.
+    pub nz: usize,
+    /// Number of radial points per station (axis and wall included).
+    pub nr: usize,
+    /// Axial positions z_i.
+    pub z: Vec<T>,
+    /// Lumen radius R(z_i).
+    pub radius: Vec<T>,
+    /// Pressure p(z_i) (uniform over the section in the 1D model).
+    pub pressure: Vec<T>,
+    /// r_ij, stored [i * nr + j].
+    pub r: Vec<T>,
+    /// u_z(r_ij, z_i), stored [i * nr + j].
+    pub axial: Vec<T>,
+    /// u_r(r_ij, z_i), stored [i * nr + j].
+    pub radial: Vec<T>,
+}
+
+impl<T: Real> RadialField<T> {
+    /// Reconstructs the field at the given sections with `nr >= 2` radial
+    /// points each; `pressure[i]` belongs to `sections[i]`.
+    pub fn from_sections<C: Closure<T>>(
+        recon: &KinematicReconstruction<C>,
+        sections: &[Section<T>],
+        pressure: &[T],
+        nr: usize,
+    ) -> Result<Self, Error> {
+        if nr < 2 {
+            return Err(ParameterError::new("nr", nr as f64, "at least 2 radial points").into());
+        }
+        if pressure.len() != sections.len() {
+            return Err(ParameterError::new(
+                "pressure.len()",
+                pressure.len() as f64,
+                "one pressure per section",
+            )
+            .into());
+        }
+        let nz = sections.len();
+        let mut f = Self {
+            nz,
+            nr,
+            z: sections.iter().map(|s| s.z).collect(),
+            radius: sections.iter().map(|s| s.radius()).collect(),
+            pressure: pressure.to_vec(),
+            r: Vec::with_capacity(nz * nr),
+            axial: Vec::with_capacity(nz * nr),
+            radial: Vec::with_capacity(nz * nr),
+        };
+        for s in sections {
+            let radius = s.radius();
+            for j in 0..nr {
+                let r = if j == nr - 1 {
+                    radius
+                } else {
+                    radius * T::of_usize(j) / T::of_usize(nr - 1)
+                };
+                let (uz, ur) = recon.velocity(s, r)?;
+                f.r.push(r);
+                f.axial.push(uz);
+                f.radial.push(ur);
+            }
+        }
+        Ok(f)
+    }
+
+    /// Writes CSV with header `z,r,u_z,u_r`, one row per grid point.
+    pub fn write_csv(&self, path: impl AsRef<std::path::Path>) -> Result<(), Error> {
+        let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+        writeln!(out, "z,r,u_z,u_r")?;
+        for i in 0..self.nz {
+            for j in 0..self.nr {
+                let k = i * self.nr + j;
+                writeln!(
+                    out,
+                    "{:e},{:e},{:e},{:e}",
+                    self.z[i], self.r[k], self.axial[k], self.radial[k]
+                )?;
+            }
+        }
+        out.flush()?;
+        Ok(())
+    }
+
+    /// Writes a legacy-VTK ASCII structured grid (opens in ParaView): points
+    /// (z, r, 0) with the radial index fastest (DIMENSIONS nr nz 1), point
+    /// data `velocity` = (u_z, u_r, 0) and `pressure`.
+    pub fn write_vtk(&self, path: impl AsRef<std::path::Path>) -> Result<(), Error> {
+        let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+        let n = self.nz * self.nr;
+        writeln!(out, "# vtk DataFile Version 3.0")?;
+        writeln!(out, "bloodflow1d radial reconstruction (x = z, y = r)")?;
+        writeln!(out, "ASCII")?;
+        writeln!(out, "DATASET STRUCTURED_GRID")?;
+        writeln!(out, "DIMENSIONS {} {} 1", self.nr, self.nz)?;
+        writeln!(out, "POINTS {n} double")?;
+        for i in 0..self.nz {
+            for j in 0..self.nr {
+                writeln!(out, "{:e} {:e} 0", self.z[i], self.r[i * self.nr + j])?;
+            }
+        }
+        writeln!(out, "POINT_DATA {n}")?;
+        writeln!(out, "VECTORS velocity double")?;
+        for k in 0..n {
+            writeln!(out, "{:e} {:e} 0", self.axial[k], self.radial[k])?;
+        }
+        writeln!(out, "SCALARS pressure double 1")?;
+        writeln!(out, "LOOKUP_TABLE default")?;
+        for i in 0..self.nz {
+            for _ in 0..self.nr {
+                writeln!(out, "{:e}", self.pressure[i])?;
+            }
+        }
+        out.flush()?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::closure::PowerLawProfile;
+
+    /// The closed form against a direct quadrature of -(1/r)∫ s ∂z u_z ds,
+    /// with ∂z u_z by central differences of u_z at fixed r.
+    #[test]
+    fn closed_form_matches_quadrature_of_continuity() {
+        let recon = KinematicReconstruction::new(PowerLawProfile::from_gamma(9.0).unwrap())
+            .with_divergence(FlowDivergence::Solution);
+        let pi = std::f64::consts::PI;
+        // a smooth field A(z), Q(z)
+        let area = |z: f64| pi * (0.2 + 0.05 * z.sin()).powi(2);
+        let flow = |z: f64| 2.0 + 0.3 * z.cos();
+        let section = |z: f64| {
+            let h = 1e-6;
+            Section {
+                z,
+                area: area(z),
+                flow: flow(z),
+                area_z: (area(z + h) - area(z - h)) / (2.0 * h),
+                flow_z: (flow(z + h) - flow(z - h)) / (2.0 * h),
+                area_t: 0.0,
+            }
+        };
+        let z = 0.7;
+        let s = section(z);
+        let uz = |z: f64, r: f64| {
+            let s = section(z);
+            let xi = r / s.radius();
+            s.velocity() * recon.closure().profile(xi)
+        };
+        for frac in [0.2, 0.5, 0.8, 0.95] {
+            let r = frac * s.radius();
+            let n = 4000;
+            let mut integral = 0.0;
+            for k in 0..n {
+                let rho = (k as f64 + 0.5) / n as f64 * r;
+                let d = (uz(z + 1e-5, rho) - uz(z - 1e-5, rho)) / 2e-5;
+                integral += rho * d * r / n as f64;
+            }
+            let expected = -integral / r;
+            let (_, ur) = recon.velocity(&s, r).unwrap();
+            assert!(
+                (ur - expected).abs() < 1e-5 * expected.abs().max(1e-3),
+                "r/R = {frac}: {ur} vs {expected}"
+            );
+        }
+    }
+
+    #[test]
+    fn radius_outside_the_lumen_is_rejected() {
+        let recon = KinematicReconstruction::new(PowerLawProfile::<f64>::poiseuille());
+        let s = Section {
+            z: 0.0,
+            area: 1.0,
+            flow: 1.0,
+            area_z: 0.0,
+            flow_z: 0.0,
+            area_t: 0.0,
+        };
+        assert_eq!(recon.velocity(&s, 2.0).unwrap_err().parameter, "r");
+        assert!(recon.velocity(&s, -0.1).is_err());
+    }
+}
