@@ -10,179 +10,17 @@
 //! ```
 //!
 //! Writes `DIR/<model>_<case>.csv` (z,A,Q,U,p at 601 points, CGS),
-//! `DIR/summary.csv`, and `DIR/velocity_<case>.svg`, `DIR/pressure_<case>.svg`.
+//! `DIR/summary.csv`, and `DIR/velocity_<case>.svg`, `DIR/pressure_<case>.svg`
+//! (classical and extended) and `DIR/pressure_established_<case>.svg`.
 
-use std::path::{Path, PathBuf};
-use std::time::Duration;
+mod common;
+
+use std::path::Path;
 
 use bloodflow1d::prelude::*;
-use bloodflow1d::solver::{ProgressPrinter, write_samples_csv};
-use nalgebra::Matrix2;
+use bloodflow1d::solver::write_samples_csv;
+use common::{LENGTH, Options, SAMPLES, SteadyVisitor};
 use plotters::prelude::*;
-
-const RHO: f64 = 1.055;
-const LENGTH: f64 = 6.0;
-const RMAX: f64 = 0.18;
-const H: f64 = 0.06;
-const E: f64 = 5.02e6;
-const SIGMA: f64 = 0.5;
-const PEAK_VELOCITY: f64 = 45.0;
-const SAMPLES: usize = 601;
-
-type PaperVessel = Vessel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
-
-/// The paper's "established 1D" curve: the classical model with R0(z) in the
-/// flux but *without* the geometric source (G/ρ) A ∂z√A0 (SPEC section 7).
-/// This is not the classical model; it is defined here to show that a user
-/// can plug a model of their own into the generic solver.
-struct Established {
-    inner: ClassicalModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>,
-    friction: f64,
-}
-
-impl BalanceLaw<f64> for Established {
-    type Point = <ClassicalModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>> as BalanceLaw<f64>>::Point;
-    fn point(&self, z: f64) -> Self::Point {
-        self.inner.point(z)
-    }
-    fn length(&self) -> f64 {
-        self.inner.length()
-    }
-    fn flux(&self, u: &State<f64>, p: &Self::Point) -> State<f64> {
-        self.inner.flux(u, p)
-    }
-    fn flux_jacobian(&self, u: &State<f64>, p: &Self::Point) -> Matrix2<f64> {
-        self.inner.flux_jacobian(u, p)
-    }
-    fn source(&self, u: &State<f64>, _du: &State<f64>, _p: &Self::Point) -> State<f64> {
-        State::new(0.0, -self.friction * u[1] / u[0])
-    }
-    fn eigenvalues(&self, u: &State<f64>, p: &Self::Point) -> [f64; 2] {
-        self.inner.eigenvalues(u, p)
-    }
-    fn is_admissible(&self, u: &State<f64>, p: &Self::Point) -> bool {
-        self.inner.is_admissible(u, p)
-    }
-}
-
-impl Model<f64> for Established {
-    fn name(&self) -> &str {
-        "established"
-    }
-    fn pressure(&self, u: &State<f64>, p: &Self::Point) -> f64 {
-        self.inner.pressure(u, p)
-    }
-    fn pressure_gradient(&self, u: &State<f64>, p: &Self::Point) -> [f64; 2] {
-        self.inner.pressure_gradient(u, p)
-    }
-    fn reference_area(&self, p: &Self::Point) -> f64 {
-        self.inner.reference_area(p)
-    }
-    fn reference_radius(&self, p: &Self::Point) -> f64 {
-        self.inner.reference_radius(p)
-    }
-    fn density(&self) -> f64 {
-        self.inner.density()
-    }
-}
-
-#[derive(Clone, Debug)]
-struct Options {
-    cases: Vec<(String, f64)>,
-    models: Vec<String>,
-    gamma: f64,
-    nu: f64,
-    elements: usize,
-    degree: usize,
-    tolerance: f64,
-    out: PathBuf,
-}
-
-fn usage() -> ! {
-    eprintln!(
-        "usage: paper_stenosis [--case 23|40|50 | --severity S] \
-         [--model classical|extended|established|both|all] [--gamma G] [--nu NU] \
-         [--elements N] [--degree K] [--tolerance TOL] [--out DIR] [--quick]"
-    );
-    std::process::exit(2)
-}
-
-fn parse() -> Options {
-    let mut o = Options {
-        cases: vec![],
-        models: vec![],
-        gamma: 9.0,
-        nu: 0.04,
-        elements: 100,
-        degree: 5,
-        tolerance: 1e-6,
-        out: PathBuf::from("out/paper_stenosis"),
-    };
-    let mut quick = false;
-    let mut model = "all".to_string();
-    let mut args = std::env::args().skip(1);
-    let num = |v: Option<String>, name: &str| -> f64 {
-        v.and_then(|s| s.parse().ok()).unwrap_or_else(|| {
-            eprintln!("--{name} needs a number");
-            usage()
-        })
-    };
-    while let Some(a) = args.next() {
-        match a.as_str() {
-            "--case" => {
-                let c = args.next().unwrap_or_else(|| usage());
-                let s = match c.as_str() {
-                    "23" => 1.0 - 0.1394 / RMAX,
-                    "40" => 0.40,
-                    "50" => 0.50,
-                    _ => {
-                        eprintln!("--case must be 23, 40 or 50");
-                        usage()
-                    }
-                };
-                o.cases.push((c, s));
-            }
-            "--severity" => {
-                let s = num(args.next(), "severity");
-                o.cases.push((format!("s{s}"), s));
-            }
-            "--model" => model = args.next().unwrap_or_else(|| usage()),
-            "--gamma" => o.gamma = num(args.next(), "gamma"),
-            "--nu" => o.nu = num(args.next(), "nu"),
-            "--elements" => o.elements = num(args.next(), "elements") as usize,
-            "--degree" => o.degree = num(args.next(), "degree") as usize,
-            "--tolerance" => o.tolerance = num(args.next(), "tolerance"),
-            "--out" => o.out = PathBuf::from(args.next().unwrap_or_else(|| usage())),
-            "--quick" => quick = true,
-            "--help" | "-h" => usage(),
-            other => {
-                eprintln!("unknown argument {other}");
-                usage()
-            }
-        }
-    }
-    if o.cases.is_empty() {
-        o.cases = vec![
-            ("23".into(), 1.0 - 0.1394 / RMAX),
-            ("40".into(), 0.40),
-            ("50".into(), 0.50),
-        ];
-    }
-    o.models = match model.as_str() {
-        "both" => vec!["classical".into(), "extended".into()],
-        "all" => vec!["classical".into(), "extended".into(), "established".into()],
-        "classical" | "extended" | "established" => vec![model],
-        _ => usage(),
-    };
-    if quick {
-        // A smoke test of the whole pipeline (CI), not a converged answer.
-        o.elements = 20;
-        o.degree = 2;
-        o.tolerance = 1e-3;
-        eprintln!("--quick: coarse mesh and loose tolerance; results are NOT converged");
-    }
-    o
-}
 
 struct RunResult {
     model: String,
@@ -193,57 +31,24 @@ struct RunResult {
     samples: Vec<Sample<f64>>,
 }
 
-fn vessel(severity: f64, o: &Options) -> Result<PaperVessel, Error> {
-    Vessel::new(
-        PaperStenosis::new(LENGTH, RMAX, severity)?,
-        SqrtAreaWall::thin_shell(H, E, SIGMA, RMAX, 0.0)?,
-        PowerLawProfile::from_gamma(o.gamma)?,
-        Fluid::new(RHO, o.nu)?,
-    )
-}
+/// Keeps the steady profile and the run's statistics.
+struct Profile<'a>(&'a str);
 
-fn solve<M: Model<f64>>(model: M, case: &str, o: &Options) -> Result<RunResult, Error> {
-    let name = model.name().to_string();
-    let mut solver = SolverBuilder::new(model)
-        .elements(o.elements)
-        .degree(o.degree)
-        .inlet(BoundaryCondition::poiseuille_peak_velocity(PEAK_VELOCITY))
-        .outlet(BoundaryCondition::pressure(0.0))
-        .build()?;
-    let mut progress = ProgressPrinter::new(format!("{name} {case}%"), Duration::from_secs(5));
-    let report = solver.run_to_steady_with(
-        SteadyCriterion {
-            tolerance: o.tolerance,
-            max_time: 20.0,
-        },
-        &mut progress,
-    )?;
-    Ok(RunResult {
-        model: name,
-        case: case.to_string(),
-        steps: report.steps,
-        wall: report.wall.as_secs_f64(),
-        residual: report.residual,
-        samples: solver.sample(SAMPLES)?,
-    })
-}
-
-fn run(model: &str, case: &str, severity: f64, o: &Options) -> Result<RunResult, Error> {
-    let v = vessel(severity, o)?;
-    match model {
-        "classical" => solve(ClassicalModel::new(v), case, o),
-        "extended" => solve(ExtendedModel::new(v), case, o),
-        _ => {
-            let friction = v.friction_coefficient();
-            solve(
-                Established {
-                    inner: ClassicalModel::new(v),
-                    friction,
-                },
-                case,
-                o,
-            )
-        }
+impl SteadyVisitor for Profile<'_> {
+    type Output = RunResult;
+    fn visit<M: Model<f64>>(
+        &self,
+        solver: &mut Solver<f64, M>,
+        report: &SteadyReport<f64>,
+    ) -> Result<RunResult, Error> {
+        Ok(RunResult {
+            model: solver.model().name().to_string(),
+            case: self.0.to_string(),
+            steps: report.steps,
+            wall: report.wall.as_secs_f64(),
+            residual: report.residual,
+            samples: solver.sample(SAMPLES)?,
+        })
     }
 }
 
@@ -303,7 +108,7 @@ fn plot(
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let o = parse();
+    let o: Options = common::parse(&["23", "40", "50"], "all", "out/paper_stenosis");
     std::fs::create_dir_all(&o.out)?;
     eprintln!(
         "paper_stenosis: cases {:?}, models {:?}, gamma {}, nu {}, P{} on {} elements, tolerance {:e}",
@@ -337,7 +142,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         break;
                     }
                     let (m, c, s) = &jobs[i];
-                    let r = run(m, c, *s, &o);
+                    let r = common::run(m, c, *s, &o, &Profile(c));
                     slots.lock().unwrap()[i] = Some(r);
                 }
             });
@@ -413,13 +218,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             &runs,
             |s| s.velocity,
         )?;
-        plot(
-            &o.out.join(format!("pressure_{case}.svg")),
-            &format!("Pressure p(z), {case}% stenosis, gamma = {}", o.gamma),
-            "p [dyn/cm^2]",
-            &runs,
-            |s| s.pressure,
-        )?;
+        // The established variant's pressure is orders of magnitude larger
+        // (it mirrors the stenosis shape), so it gets a figure of its own,
+        // as in the paper's figure 4(d).
+        let (established, others): (Vec<&RunResult>, Vec<&RunResult>) =
+            runs.iter().partition(|r| r.model == "established");
+        for (group, name) in [(others, "pressure"), (established, "pressure_established")] {
+            if !group.is_empty() {
+                plot(
+                    &o.out.join(format!("{name}_{case}.svg")),
+                    &format!("Pressure p(z), {case}% stenosis, gamma = {}", o.gamma),
+                    "p [dyn/cm^2]",
+                    &group,
+                    |s| s.pressure,
+                )?;
+            }
+        }
     }
     eprintln!("wrote {}", o.out.display());
     Ok(())

@@ -1,0 +1,255 @@
+//! Set-up shared by the examples: the paper's parameters (Table 1, CGS),
+//! the paper's "established" model variant, command-line flags and a
+//! steady-state driver.
+
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use bloodflow1d::prelude::*;
+use bloodflow1d::solver::ProgressPrinter;
+use nalgebra::Matrix2;
+
+pub const RHO: f64 = 1.055;
+pub const LENGTH: f64 = 6.0;
+pub const RMAX: f64 = 0.18;
+pub const H: f64 = 0.06;
+pub const E: f64 = 5.02e6;
+pub const SIGMA: f64 = 0.5;
+pub const PEAK_VELOCITY: f64 = 45.0;
+pub const SAMPLES: usize = 601;
+
+pub type PaperVessel = Vessel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
+
+/// The paper's "established 1D" curve: the classical model with R0(z) in the
+/// flux but *without* the geometric source (G/ρ) A ∂z√A0 (SPEC section 7).
+/// This is not the classical model; it is defined here to show that a user
+/// can plug a model of their own into the generic solver.
+pub struct Established {
+    inner: ClassicalModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>,
+    friction: f64,
+}
+
+impl BalanceLaw<f64> for Established {
+    type Point = <ClassicalModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>> as BalanceLaw<f64>>::Point;
+    fn point(&self, z: f64) -> Self::Point {
+        self.inner.point(z)
+    }
+    fn length(&self) -> f64 {
+        self.inner.length()
+    }
+    fn flux(&self, u: &State<f64>, p: &Self::Point) -> State<f64> {
+        self.inner.flux(u, p)
+    }
+    fn flux_jacobian(&self, u: &State<f64>, p: &Self::Point) -> Matrix2<f64> {
+        self.inner.flux_jacobian(u, p)
+    }
+    fn source(&self, u: &State<f64>, _du: &State<f64>, _p: &Self::Point) -> State<f64> {
+        State::new(0.0, -self.friction * u[1] / u[0])
+    }
+    fn eigenvalues(&self, u: &State<f64>, p: &Self::Point) -> [f64; 2] {
+        self.inner.eigenvalues(u, p)
+    }
+    fn is_admissible(&self, u: &State<f64>, p: &Self::Point) -> bool {
+        self.inner.is_admissible(u, p)
+    }
+}
+
+impl Model<f64> for Established {
+    fn name(&self) -> &str {
+        "established"
+    }
+    fn pressure(&self, u: &State<f64>, p: &Self::Point) -> f64 {
+        self.inner.pressure(u, p)
+    }
+    fn pressure_gradient(&self, u: &State<f64>, p: &Self::Point) -> [f64; 2] {
+        self.inner.pressure_gradient(u, p)
+    }
+    fn reference_area(&self, p: &Self::Point) -> f64 {
+        self.inner.reference_area(p)
+    }
+    fn reference_radius(&self, p: &Self::Point) -> f64 {
+        self.inner.reference_radius(p)
+    }
+    fn density(&self) -> f64 {
+        self.inner.density()
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Options {
+    pub cases: Vec<(String, f64)>,
+    pub models: Vec<String>,
+    pub gamma: f64,
+    pub nu: f64,
+    pub elements: usize,
+    pub degree: usize,
+    pub tolerance: f64,
+    pub out: PathBuf,
+}
+
+pub fn usage() -> ! {
+    eprintln!(
+        "usage: {} [--case 23|40|50 | --severity S] \
+         [--model classical|extended|established|both|all] [--gamma G] [--nu NU] \
+         [--elements N] [--degree K] [--tolerance TOL] [--out DIR] [--quick]",
+        std::env::args().next().unwrap_or_default()
+    );
+    std::process::exit(2)
+}
+
+/// Parses the flags shared by the examples; `cases`, `model` and `out` are
+/// the defaults when the flags are absent.
+pub fn parse(default_cases: &[&str], default_model: &str, default_out: &str) -> Options {
+    let mut o = Options {
+        cases: vec![],
+        models: vec![],
+        gamma: 9.0,
+        nu: 0.04,
+        elements: 100,
+        degree: 5,
+        tolerance: 1e-6,
+        out: PathBuf::from(default_out),
+    };
+    let mut quick = false;
+    let mut model = default_model.to_string();
+    let mut args = std::env::args().skip(1);
+    let num = |v: Option<String>, name: &str| -> f64 {
+        v.and_then(|s| s.parse().ok()).unwrap_or_else(|| {
+            eprintln!("--{name} needs a number");
+            usage()
+        })
+    };
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--case" => {
+                let c = args.next().unwrap_or_else(|| usage());
+                o.cases.push((c.clone(), case_severity(&c)));
+            }
+            "--severity" => {
+                let s = num(args.next(), "severity");
+                o.cases.push((format!("s{s}"), s));
+            }
+            "--model" => model = args.next().unwrap_or_else(|| usage()),
+            "--gamma" => o.gamma = num(args.next(), "gamma"),
+            "--nu" => o.nu = num(args.next(), "nu"),
+            "--elements" => o.elements = num(args.next(), "elements") as usize,
+            "--degree" => o.degree = num(args.next(), "degree") as usize,
+            "--tolerance" => o.tolerance = num(args.next(), "tolerance"),
+            "--out" => o.out = PathBuf::from(args.next().unwrap_or_else(|| usage())),
+            "--quick" => quick = true,
+            "--help" | "-h" => usage(),
+            other => {
+                eprintln!("unknown argument {other}");
+                usage()
+            }
+        }
+    }
+    if o.cases.is_empty() {
+        o.cases = default_cases
+            .iter()
+            .map(|c| (c.to_string(), case_severity(c)))
+            .collect();
+    }
+    o.models = match model.as_str() {
+        "both" => vec!["classical".into(), "extended".into()],
+        "all" => vec!["classical".into(), "extended".into(), "established".into()],
+        "classical" | "extended" | "established" => vec![model],
+        _ => usage(),
+    };
+    if quick {
+        // A smoke test of the whole pipeline (CI), not a converged answer.
+        o.elements = 20;
+        o.degree = 2;
+        o.tolerance = 1e-3;
+        eprintln!("--quick: coarse mesh and loose tolerance; results are NOT converged");
+    }
+    o
+}
+
+/// Severity of the paper's named cases ("23" means Rmin = 0.1394 cm).
+pub fn case_severity(case: &str) -> f64 {
+    match case {
+        "23" => 1.0 - 0.1394 / RMAX,
+        "40" => 0.40,
+        "50" => 0.50,
+        _ => {
+            eprintln!("--case must be 23, 40 or 50");
+            usage()
+        }
+    }
+}
+
+pub fn vessel(severity: f64, o: &Options) -> Result<PaperVessel, Error> {
+    Vessel::new(
+        PaperStenosis::new(LENGTH, RMAX, severity)?,
+        SqrtAreaWall::thin_shell(H, E, SIGMA, RMAX, 0.0)?,
+        PowerLawProfile::from_gamma(o.gamma)?,
+        Fluid::new(RHO, o.nu)?,
+    )
+}
+
+/// What to do with a solver once its steady state is reached.
+pub trait SteadyVisitor {
+    /// The result.
+    type Output;
+    /// Called with the converged solver and its report.
+    fn visit<M: Model<f64>>(
+        &self,
+        solver: &mut Solver<f64, M>,
+        report: &SteadyReport<f64>,
+    ) -> Result<Self::Output, Error>;
+}
+
+fn solve<M: Model<f64>, V: SteadyVisitor>(
+    model: M,
+    case: &str,
+    o: &Options,
+    visitor: &V,
+) -> Result<V::Output, Error> {
+    let name = model.name().to_string();
+    let mut solver = SolverBuilder::new(model)
+        .elements(o.elements)
+        .degree(o.degree)
+        .inlet(BoundaryCondition::poiseuille_peak_velocity(PEAK_VELOCITY))
+        .outlet(BoundaryCondition::pressure(0.0))
+        .build()?;
+    let mut progress = ProgressPrinter::new(format!("{name} {case}%"), Duration::from_secs(5));
+    let report = solver.run_to_steady_with(
+        SteadyCriterion {
+            tolerance: o.tolerance,
+            max_time: 20.0,
+        },
+        &mut progress,
+    )?;
+    visitor.visit(&mut solver, &report)
+}
+
+/// Runs `model` ("classical", "extended" or "established") on the case of
+/// the given severity to its steady state and hands the solver to `visitor`.
+pub fn run<V: SteadyVisitor>(
+    model: &str,
+    case: &str,
+    severity: f64,
+    o: &Options,
+    visitor: &V,
+) -> Result<V::Output, Error> {
+    let v = vessel(severity, o)?;
+    match model {
+        "classical" => solve(ClassicalModel::new(v), case, o, visitor),
+        "extended" => solve(ExtendedModel::new(v), case, o, visitor),
+        _ => {
+            let friction = v.friction_coefficient();
+            solve(
+                Established {
+                    inner: ClassicalModel::new(v),
+                    friction,
+                },
+                case,
+                o,
+                visitor,
+            )
+        }
+    }
+}
