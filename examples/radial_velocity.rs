@@ -8,8 +8,8 @@
 //!
 //! Defaults: 50 % case, extended model, out/radial_velocity. Writes
 //! `field.csv` (z,r,u_z,u_r) and `field.vtk` (ParaView) on a 301 × 41 grid
-//! that follows the wall, `profiles.csv` (z,r,u_z,u_r_kinematic: 51 radii at
-//! the paper's probe lines z = 2.16 and z = 2.82), the 1D profile
+//! that follows the wall, `profiles.csv` (z,r,u_z,u_r_kinematic,u_r_momentum:
+//! 51 radii at the paper's probe lines z = 2.16 and z = 2.82), the 1D profile
 //! `profile.csv` (z,A,Q,U,p), and SVG figures `radial_profiles.svg`,
 //! `field_u_z.svg`, `field_u_r.svg`.
 
@@ -19,7 +19,7 @@ use std::io::Write;
 use std::path::Path;
 
 use bloodflow1d::prelude::*;
-use bloodflow1d::radial::{KinematicReconstruction, RadialField, Section};
+use bloodflow1d::radial::{KinematicReconstruction, MomentumReconstruction, RadialField, Section};
 use bloodflow1d::solver::write_samples_csv;
 use common::{LENGTH, SAMPLES, SteadyVisitor};
 use plotters::prelude::*;
@@ -33,10 +33,13 @@ struct Output {
     samples: Vec<Sample<f64>>,
     field: RadialField<f64>,
     probes: RadialField<f64>,
+    /// u_r from the radial momentum ODE at the probe lines (same radii).
+    momentum: Vec<Vec<f64>>,
 }
 
 struct Reconstruct {
     gamma: f64,
+    nu: f64,
 }
 
 impl SteadyVisitor for Reconstruct {
@@ -62,10 +65,24 @@ impl SteadyVisitor for Reconstruct {
         let z: Vec<f64> = (0..FIELD_NZ)
             .map(|i| LENGTH * i as f64 / (FIELD_NZ - 1) as f64)
             .collect();
+        let momentum =
+            MomentumReconstruction::new(PowerLawProfile::from_gamma(self.gamma)?, self.nu, LENGTH)?
+                .with_intervals(PROFILE_NR - 1)?;
+        let probe_sections = solver.sections(&PROBES)?;
+        let mut profiles = Vec::new();
+        for s in &probe_sections {
+            let p = momentum.solve(s)?;
+            eprintln!(
+                "momentum ODE at z = {}: {} Newton iterations, residual {:.1e}",
+                s.z, p.iterations, p.residual
+            );
+            profiles.push(p.radial);
+        }
         Ok(Output {
             samples: solver.sample(SAMPLES)?,
             field: field_at(solver, &z, FIELD_NR)?,
             probes: field_at(solver, &PROBES, PROFILE_NR)?,
+            momentum: profiles,
         })
     }
 }
@@ -142,19 +159,24 @@ fn colour_map(
     Ok(())
 }
 
-fn profiles_plot(path: &Path, probes: &RadialField<f64>) -> Result<(), Box<dyn std::error::Error>> {
+fn profiles_plot(
+    path: &Path,
+    probes: &RadialField<f64>,
+    momentum: &[Vec<f64>],
+) -> Result<(), Box<dyn std::error::Error>> {
     let root = SVGBackend::new(path, (800, 500)).into_drawing_area();
     root.fill(&WHITE)?;
     let nr = probes.nr;
     let (lo, hi) = probes
         .radial
         .iter()
+        .chain(momentum.iter().flatten())
         .fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
     let pad = 0.05 * (hi - lo).max(1e-12);
     let rmax = probes.radius.iter().fold(0.0f64, |m, r| m.max(*r));
     let mut chart = ChartBuilder::on(&root)
         .caption(
-            "Radial velocity u_r(r) (kinematic reconstruction)",
+            "Radial velocity u_r(r): kinematic and momentum-ODE reconstructions",
             ("sans-serif", 20),
         )
         .margin(15)
@@ -175,8 +197,17 @@ fn profiles_plot(path: &Path, probes: &RadialField<f64>) -> Result<(), Box<dyn s
                 (0..nr).map(|j| (probes.r[i * nr + j], probes.radial[i * nr + j])),
                 c.stroke_width(2),
             ))?
-            .label(format!("z = {} cm", probes.z[i]))
+            .label(format!("kinematic, z = {} cm", probes.z[i]))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        let light = c.mix(0.5);
+        chart
+            .draw_series(
+                (0..nr).map(|j| {
+                    Circle::new((probes.r[i * nr + j], momentum[i][j]), 3, light.filled())
+                }),
+            )?
+            .label(format!("momentum ODE, z = {} cm", probes.z[i]))
+            .legend(move |(x, y)| Circle::new((x + 10, y), 3, light.filled()));
     }
     chart
         .configure_series_labels()
@@ -203,25 +234,34 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 "radial_velocity: {model} model, {case}% case -> {}",
                 dir.display()
             );
-            let out = common::run(model, case, *severity, &o, &Reconstruct { gamma: o.gamma })?;
+            let out = common::run(
+                model,
+                case,
+                *severity,
+                &o,
+                &Reconstruct {
+                    gamma: o.gamma,
+                    nu: o.nu,
+                },
+            )?;
             write_samples_csv(dir.join("profile.csv"), &out.samples)?;
             out.field.write_csv(dir.join("field.csv"))?;
             out.field.write_vtk(dir.join("field.vtk"))?;
             let mut w = std::io::BufWriter::new(std::fs::File::create(dir.join("profiles.csv"))?);
-            writeln!(w, "z,r,u_z,u_r_kinematic")?;
+            writeln!(w, "z,r,u_z,u_r_kinematic,u_r_momentum")?;
             let p = &out.probes;
             for i in 0..p.nz {
                 for j in 0..p.nr {
                     let k = i * p.nr + j;
                     writeln!(
                         w,
-                        "{:e},{:e},{:e},{:e}",
-                        p.z[i], p.r[k], p.axial[k], p.radial[k]
+                        "{:e},{:e},{:e},{:e},{:e}",
+                        p.z[i], p.r[k], p.axial[k], p.radial[k], out.momentum[i][j]
                     )?;
                 }
             }
             w.flush()?;
-            profiles_plot(&dir.join("radial_profiles.svg"), p)?;
+            profiles_plot(&dir.join("radial_profiles.svg"), p, &out.momentum)?;
             colour_map(
                 &dir.join("field_u_z.svg"),
                 "u_z(z, r)",

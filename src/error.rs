@@ -155,6 +155,18 @@ pub enum Error {
         /// Requested tolerance.
         tolerance: f64,
     },
+    /// The radial-momentum reconstruction did not converge.
+    #[error(
+        "radial momentum reconstruction at z = {z} did not converge: residual {residual:e} after {iterations} Newton iterations"
+    )]
+    RadialNotConverged {
+        /// Position of the section.
+        z: f64,
+        /// Iterations taken.
+        iterations: usize,
+        /// Residual reached.
+        residual: f64,
+    },
     /// A configuration is incomplete or inconsistent.
     #[error("invalid configuration: {0}")]
     Configuration(String),

@@ -46,6 +46,9 @@ pub trait Model<T: Real>: BalanceLaw<T> {
     /// Reference radius R0(z).
     fn reference_radius(&self, p: &Self::Point) -> T;
 
+    /// dR0/dz.
+    fn reference_radius_derivative(&self, p: &Self::Point) -> T;
+
     /// Fluid density ρ.
     fn density(&self) -> T;
 }
@@ -332,6 +335,9 @@ macro_rules! impl_model_physics {
         }
         fn reference_radius(&self, p: &Self::Point) -> T {
             p.geometry.radius
+        }
+        fn reference_radius_derivative(&self, p: &Self::Point) -> T {
+            p.geometry.radius_derivative
         }
         fn density(&self) -> T {
             self.vessel.fluid.density()

@@ -41,6 +41,10 @@ pub struct Section<T> {
     pub flow_z: T,
     /// ∂A/∂t.
     pub area_t: T,
+    /// Reference radius R0(z) of the vessel.
+    pub reference_radius: T,
+    /// dR0/dz.
+    pub reference_radius_z: T,
 }
 
 impl<T: Real> Section<T> {
@@ -76,7 +80,8 @@ pub enum FlowDivergence {
 /// use bloodflow1d::radial::{KinematicReconstruction, Section};
 /// let recon = KinematicReconstruction::new(PowerLawProfile::from_gamma(2.0_f64).unwrap());
 /// // a section that is filling: ∂A/∂t > 0, steady mean velocity
-/// let s = Section { z: 0.0, area: 0.1, flow: 2.0, area_z: 0.0, flow_z: -0.3, area_t: 0.3 };
+/// let s = Section { z: 0.0, area: 0.1, flow: 2.0, area_z: 0.0, flow_z: -0.3, area_t: 0.3,
+///     reference_radius: 0.18, reference_radius_z: 0.0 };
 /// let (uz_axis, ur_axis) = recon.velocity(&s, 0.0).unwrap();
 /// assert_eq!(ur_axis, 0.0);
 /// assert!((uz_axis - 2.0 * s.velocity()).abs() < 1e-12); // Poiseuille: peak = 2 U
@@ -141,6 +146,236 @@ impl<C> KinematicReconstruction<C> {
         let radial =
             (-radius * u_z_mean * m + u * radius_z * (xi * xi * phi - T::of(2.0) * m)) / xi;
         Ok((axial, radial))
+    }
+}
+
+/// The radial-momentum reconstruction (the paper's method, section 3,
+/// "Revisiting the radial momentum equation"), in a dimensionally
+/// consistent form.
+///
+/// The paper keeps, of the radial momentum equation, the radial convection
+/// u_r ∂r u_r, the axial convection u_z ∂z u_r with its scaling
+/// ∂z u_r ≈ u_r ∂z ln R0 (u_r = U_r(z) ũ_r with U_r ∝ R0), and the radial
+/// viscous terms; the radial pressure gradient is dropped (the 1D pressure
+/// is uniform over the section). Written consistently,
+///
+///   ν (u_r'' + u_r'/r - u_r/r^2) - u_r u_r' - u_z(r) (∂z ln R0) u_r = 0,
+///   u_r(0) = 0,  u_r(R) = ∂R/∂t,
+///
+/// with u_z = U φ(r/R) from the closure. In x = r/R and v = u_r/V with the
+/// paper's radial velocity scale V = R U/L (L a length scale, the vessel
+/// length by default) this reads
+///
+///   v'' + v'/x - v/x^2 - Re_r v v' - β(x) v = 0,
+///   Re_r = V R/ν,  β(x) = R^2 u_z(x) ∂z ln R0 / ν,
+///
+/// solved by second-order central differences on a uniform grid in x and
+/// Newton's method (dense LU from faer). The equation is homogeneous in
+/// u_r: the wall motion ∂R/∂t is its only driver, so in a steady state the
+/// solution is u_r ≡ 0 (the printed ODE of the paper has an additional term
+/// that does not follow from the retained terms; see docs/theory.md).
+///
+/// Computations are carried out in f64.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MomentumReconstruction<C> {
+    closure: C,
+    kinematic_viscosity: f64,
+    length_scale: f64,
+    intervals: usize,
+    tolerance: f64,
+    max_iterations: usize,
+}
+
+/// A radial-velocity profile from [`MomentumReconstruction`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct MomentumProfile<T> {
+    /// Radii r_j = (j/n) R, j = 0..n.
+    pub r: Vec<T>,
+    /// u_r(r_j).
+    pub radial: Vec<T>,
+    /// Newton iterations taken.
+    pub iterations: usize,
+    /// Final scaled residual (see [`MomentumReconstruction::solve`]).
+    pub residual: f64,
+    /// Residual before each iteration and after the last.
+    pub history: Vec<f64>,
+}
+
+impl<C> MomentumReconstruction<C> {
+    /// The reconstruction for a fluid of kinematic viscosity ν > 0, with the
+    /// length scale L of the velocity scale V = R U/L (the vessel length).
+    /// Defaults: 200 grid intervals in r, tolerance 1e-12, 20 iterations.
+    pub fn new(
+        closure: C,
+        kinematic_viscosity: f64,
+        length_scale: f64,
+    ) -> Result<Self, ParameterError> {
+        let nu = crate::error::check(
+            "kinematic_viscosity",
+            kinematic_viscosity,
+            "a positive viscosity (the radial momentum equation is viscous)",
+            |n| n > 0.0,
+        )?;
+        let l = crate::error::check("length_scale", length_scale, "a positive length", |l| {
+            l > 0.0
+        })?;
+        Ok(Self {
+            closure,
+            kinematic_viscosity: nu,
+            length_scale: l,
+            intervals: 200,
+            tolerance: 1e-12,
+            max_iterations: 20,
+        })
+    }
+
+    /// Number of grid intervals in r (at least 4).
+    pub fn with_intervals(mut self, n: usize) -> Result<Self, ParameterError> {
+        if n < 4 {
+            return Err(ParameterError::new(
+                "intervals",
+                n as f64,
+                "at least 4 grid intervals",
+            ));
+        }
+        self.intervals = n;
+        Ok(self)
+    }
+
+    /// Newton tolerance on the scaled residual, and the iteration limit.
+    pub fn with_newton(
+        mut self,
+        tolerance: f64,
+        max_iterations: usize,
+    ) -> Result<Self, ParameterError> {
+        self.tolerance =
+            crate::error::check("tolerance", tolerance, "a positive tolerance", |t| t > 0.0)?;
+        if max_iterations == 0 {
+            return Err(ParameterError::new(
+                "max_iterations",
+                0.0,
+                "at least 1 iteration",
+            ));
+        }
+        self.max_iterations = max_iterations;
+        Ok(self)
+    }
+
+    /// Solves for u_r(r) at the section. The residual is the max norm of the
+    /// discrete equations (multiplied by the grid spacing squared, i.e. in
+    /// units of v) divided by max |v|; it is 0 for the trivial solution.
+    pub fn solve<T: Real>(&self, s: &Section<T>) -> Result<MomentumProfile<T>, Error>
+    where
+        C: Closure<T>,
+    {
+        use faer::Mat;
+        use faer::linalg::solvers::Solve;
+
+        let n = self.intervals;
+        let radius = s.radius().as_f64();
+        let u = s.velocity().as_f64();
+        let wall = s.wall_velocity().as_f64();
+        let dln = (s.reference_radius_z / s.reference_radius).as_f64();
+        let nu = self.kinematic_viscosity;
+        let scale = (radius * u.abs() / self.length_scale).max(wall.abs());
+        let r: Vec<T> = (0..=n)
+            .map(|j| {
+                if j == n {
+                    s.radius()
+                } else {
+                    s.radius() * T::of_usize(j) / T::of_usize(n)
+                }
+            })
+            .collect();
+        if scale == 0.0 || !scale.is_finite() {
+            return Ok(MomentumProfile {
+                radial: vec![T::zero(); n + 1],
+                r,
+                iterations: 0,
+                residual: 0.0,
+                history: vec![0.0],
+            });
+        }
+        let h = 1.0 / n as f64;
+        let re = scale * radius / nu;
+        let beta: Vec<f64> = (0..=n)
+            .map(|j| {
+                let uz = u * self.closure.profile(T::of(j as f64 * h)).as_f64();
+                radius * radius * uz * dln / nu
+            })
+            .collect();
+        // v_0 = 0, v_n = wall/scale; unknowns v_1..v_{n-1}; linear initial guess
+        let vn = wall / scale;
+        let mut v: Vec<f64> = (0..=n).map(|j| vn * j as f64 * h).collect();
+        let residual_of = |v: &[f64], f: &mut Vec<f64>| {
+            f.clear();
+            for j in 1..n {
+                let x = j as f64 * h;
+                let (a, b, c) = (v[j - 1], v[j], v[j + 1]);
+                f.push(
+                    (c - 2.0 * b + a) + h * (c - a) / (2.0 * x)
+                        - h * h * b / (x * x)
+                        - re * h * b * (c - a) / 2.0
+                        - h * h * beta[j] * b,
+                );
+            }
+            let vmax = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let fmax = f.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            if vmax > 0.0 { fmax / vmax } else { fmax }
+        };
+        let mut f = Vec::with_capacity(n);
+        let mut history = Vec::new();
+        let mut res = residual_of(&v, &mut f);
+        history.push(res);
+        let mut iterations = 0;
+        while res > self.tolerance {
+            if iterations == self.max_iterations || !res.is_finite() {
+                return Err(Error::RadialNotConverged {
+                    z: s.z.as_f64(),
+                    iterations,
+                    residual: res,
+                });
+            }
+            let m = n - 1;
+            let mut jac = Mat::<f64>::zeros(m, m);
+            for j in 1..n {
+                let x = j as f64 * h;
+                let (a, b, c) = (v[j - 1], v[j], v[j + 1]);
+                let row = j - 1;
+                if j > 1 {
+                    jac[(row, row - 1)] = 1.0 - h / (2.0 * x) + re * h * b / 2.0;
+                }
+                jac[(row, row)] = -2.0 - h * h / (x * x) - re * h * (c - a) / 2.0 - h * h * beta[j];
+                if j < n - 1 {
+                    jac[(row, row + 1)] = 1.0 + h / (2.0 * x) - re * h * b / 2.0;
+                }
+            }
+            let rhs = Mat::<f64>::from_fn(m, 1, |i, _| -f[i]);
+            let delta = jac.partial_piv_lu().solve(&rhs);
+            // Damped Newton: halve the step until the residual decreases.
+            let base = v.clone();
+            let mut step = 1.0;
+            loop {
+                for j in 1..n {
+                    v[j] = base[j] + step * delta[(j - 1, 0)];
+                }
+                let trial = residual_of(&v, &mut f);
+                if trial < res || step < 1e-4 {
+                    res = trial;
+                    break;
+                }
+                step *= 0.5;
+            }
+            iterations += 1;
+            history.push(res);
+        }
+        Ok(MomentumProfile {
+            radial: v.iter().map(|x| T::of(x * scale)).collect(),
+            r,
+            iterations,
+            residual: res,
+            history,
+        })
     }
 }
 
@@ -290,6 +525,8 @@ mod tests {
                 area_z: (area(z + h) - area(z - h)) / (2.0 * h),
                 flow_z: (flow(z + h) - flow(z - h)) / (2.0 * h),
                 area_t: 0.0,
+                reference_radius: 0.2,
+                reference_radius_z: 0.0,
             }
         };
         let z = 0.7;
@@ -327,6 +564,8 @@ mod tests {
             area_z: 0.0,
             flow_z: 0.0,
             area_t: 0.0,
+            reference_radius: 1.0,
+            reference_radius_z: 0.0,
         };
         assert_eq!(recon.velocity(&s, 2.0).unwrap_err().parameter, "r");
         assert!(recon.velocity(&s, -0.1).is_err());

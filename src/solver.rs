@@ -778,7 +778,10 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>> S
             .map(|&z| {
                 let (u, du) = self.state_at(z)?;
                 let (ut, _) = self.field_at(&rates, z)?;
+                let p = self.model().point(z);
                 Ok(crate::radial::Section {
+                    reference_radius: self.model().reference_radius(&p),
+                    reference_radius_z: self.model().reference_radius_derivative(&p),
                     z,
                     area: u[0],
                     flow: u[1],

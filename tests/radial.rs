@@ -23,6 +23,8 @@ fn wave(z: f64, t: f64) -> Section<f64> {
         area_z: a0 * eps * k * ph.cos(),
         flow_z: a0 * eps * w * ph.cos(),
         area_t: -a0 * eps * w * ph.cos(),
+        reference_radius: (a0 / PI).sqrt(),
+        reference_radius_z: 0.0,
     }
 }
 
@@ -218,4 +220,329 @@ fn vtk_output_reads_back() {
     let mut rows = text.lines();
     assert_eq!(rows.next(), Some("z,r,u_z,u_r"));
     assert_eq!(rows.count(), 35);
+}
+
+// ---------------------------------------------------------------------------
+// Momentum-ODE reconstruction
+// ---------------------------------------------------------------------------
+
+use bloodflow1d::closure::Closure;
+use bloodflow1d::radial::MomentumReconstruction;
+
+/// Plug flow φ ≡ 1 (not no-slip, but it makes β constant for an analytic check).
+#[derive(Debug, Clone, Copy)]
+struct Plug;
+impl Closure<f64> for Plug {
+    fn alpha(&self) -> f64 {
+        1.0
+    }
+    fn wall_shear_factor(&self) -> f64 {
+        0.0
+    }
+    fn profile(&self, _xi: f64) -> f64 {
+        1.0
+    }
+    fn profile_moment(&self, xi: f64) -> f64 {
+        xi * xi / 2.0
+    }
+}
+
+/// Modified Bessel function I1 by its power series.
+fn bessel_i1(x: f64) -> f64 {
+    let mut term = x / 2.0;
+    let mut sum = term;
+    for k in 1..60 {
+        term *= (x / 2.0).powi(2) / (k as f64 * (k as f64 + 1.0));
+        sum += term;
+    }
+    sum
+}
+
+fn section(radius: f64, velocity: f64, wall: f64, r0: f64, dr0: f64) -> Section<f64> {
+    let area = PI * radius * radius;
+    Section {
+        z: 1.0,
+        area,
+        flow: velocity * area,
+        area_z: 0.0,
+        flow_z: 0.0,
+        area_t: wall * 2.0 * PI * radius,
+        reference_radius: r0,
+        reference_radius_z: dr0,
+    }
+}
+
+/// With a vanishing wall velocity amplitude the equation is linear,
+/// ν (u'' + u'/r - u/r^2) = β' u, and u = w I1(k r)/I1(k R), k^2 = U ∂z ln R0/ν.
+#[test]
+fn momentum_ode_matches_the_bessel_solution_of_the_linear_problem() {
+    let (radius, u, nu, r0, dr0) = (0.15, 40.0, 0.04, 0.15, 0.3);
+    let w = 1e-9;
+    let s = section(radius, u, w, r0, dr0);
+    let k = (u * dr0 / r0 / nu).sqrt();
+    let errors: Vec<f64> = [100, 200]
+        .iter()
+        .map(|&n| {
+            let m = MomentumReconstruction::new(Plug, nu, 6.0)
+                .unwrap()
+                .with_intervals(n)
+                .unwrap();
+            let p = m.solve(&s).unwrap();
+            p.r.iter()
+                .zip(&p.radial)
+                .map(|(r, ur)| (ur - w * bessel_i1(k * r) / bessel_i1(k * radius)).abs() / w)
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    eprintln!("Bessel check: errors {errors:?}");
+    assert!(errors[1] < 1e-4, "{errors:?}");
+    assert!((errors[0] / errors[1]).log2() > 1.9, "{errors:?}");
+}
+
+/// The nonlinear problem against an independent shooting integration (RK4
+/// from the axis with u ≈ c r, secant iteration on c).
+#[test]
+fn momentum_ode_matches_shooting_for_the_nonlinear_problem() {
+    let gamma = 9.0;
+    let closure = PowerLawProfile::from_gamma(gamma).unwrap();
+    let (radius, u, nu, r0, dr0) = (0.12, 50.0, 0.04, 0.12, -0.25);
+    let w = 0.4; // w R/ν = 1.2: the u_r u_r' term matters
+    let s = section(radius, u, w, r0, dr0);
+    let m = MomentumReconstruction::new(closure, nu, 6.0)
+        .unwrap()
+        .with_intervals(800)
+        .unwrap();
+    let p = m.solve(&s).unwrap();
+    // shooting
+    let uz = |r: f64| u * (gamma + 2.0) / gamma * (1.0 - (r / radius).powf(gamma));
+    let rhs = |r: f64, y: [f64; 2]| -> [f64; 2] {
+        let (v, dv) = (y[0], y[1]);
+        [
+            dv,
+            -dv / r + v / (r * r) + (v * dv + uz(r) * dr0 / r0 * v) / nu,
+        ]
+    };
+    let shoot = |c: f64, record: bool| -> (f64, Vec<(f64, f64)>) {
+        let steps = 40_000;
+        let r_start = 1e-6 * radius;
+        let h = (radius - r_start) / steps as f64;
+        let mut r = r_start;
+        let mut y = [c * r, c];
+        let mut out = Vec::new();
+        for _ in 0..steps {
+            let k1 = rhs(r, y);
+            let k2 = rhs(
+                r + h / 2.0,
+                [y[0] + h / 2.0 * k1[0], y[1] + h / 2.0 * k1[1]],
+            );
+            let k3 = rhs(
+                r + h / 2.0,
+                [y[0] + h / 2.0 * k2[0], y[1] + h / 2.0 * k2[1]],
+            );
+            let k4 = rhs(r + h, [y[0] + h * k3[0], y[1] + h * k3[1]]);
+            for i in 0..2 {
+                y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+            r += h;
+            if record {
+                out.push((r, y[0]));
+            }
+        }
+        (y[0], out)
+    };
+    let (mut c0, mut c1) = (w / radius, 1.1 * w / radius);
+    let (mut f0, mut f1) = (shoot(c0, false).0 - w, shoot(c1, false).0 - w);
+    for _ in 0..50 {
+        let c2 = c1 - f1 * (c1 - c0) / (f1 - f0);
+        (c0, f0) = (c1, f1);
+        c1 = c2;
+        f1 = shoot(c1, false).0 - w;
+        if f1.abs() < 1e-14 * w {
+            break;
+        }
+    }
+    let (_, path) = shoot(c1, true);
+    let mut worst = 0.0f64;
+    for (r, ur) in p.r.iter().zip(&p.radial).skip(1) {
+        // nearest shooting point (the shooting grid is 50x finer)
+        let i = path.partition_point(|(x, _)| x < r).min(path.len() - 1);
+        worst = worst.max((ur - path[i].1).abs() / w);
+    }
+    eprintln!(
+        "nonlinear check: max difference {worst:e} of w, Newton iterations {}",
+        p.iterations
+    );
+    assert!(worst < 1e-4, "{worst}");
+    assert!(
+        p.iterations >= 2,
+        "a nonlinear problem needs more than one Newton step"
+    );
+}
+
+fn pulsatile_sections(severity: f64) -> Vec<Section<f64>> {
+    let q0 = PI * 0.18f64.powi(2) * 22.5;
+    let mut s = SolverBuilder::new(ExtendedModel::new(common::cases::stenosis(severity, GAMMA)))
+        .elements(40)
+        .degree(3)
+        .inlet(BoundaryCondition::flow(Waveform::function(
+            move |t: f64| q0 * (1.0 + 0.5 * (2.0 * PI * t / 0.01).sin()),
+        )))
+        .outlet(BoundaryCondition::pressure(0.0))
+        .build()
+        .unwrap();
+    s.advance_to(0.0123).unwrap();
+    let z: Vec<f64> = (0..=60).map(|i| 0.1 * i as f64).collect();
+    s.sections(&z).unwrap()
+}
+
+/// First zero of the Bessel function J1: below it the linearised radial
+/// operator (a Helmholtz-type operator for converging sections) is definite.
+const J1_FIRST_ZERO: f64 = 3.831_705_970_207_512;
+
+/// On the paper's geometries: in the steady state the reconstruction is
+/// u_r = 0 (the wall does not move; no iteration needed). In a pulsatile
+/// state Newton reaches 1e-12 within 10 iterations wherever the local
+/// parameter |β(0)| = R^2 |u_z(0) ∂z ln R0|/ν stays below the first Bessel
+/// resonance j_{1,1}^2; beyond it the problem can lose its solution and a
+/// typed error is returned (see docs/validation.md).
+#[test]
+fn newton_converges_on_the_paper_cases() {
+    let m = MomentumReconstruction::new(PowerLawProfile::from_gamma(GAMMA).unwrap(), 0.04, 6.0)
+        .unwrap()
+        .with_newton(1e-12, 10)
+        .unwrap();
+    // steady states: the wall is at rest
+    for severity in [1.0 - 0.1394 / 0.18, 0.4, 0.5] {
+        let mut s =
+            SolverBuilder::new(ExtendedModel::new(common::cases::stenosis(severity, GAMMA)))
+                .elements(30)
+                .degree(3)
+                .initial_condition(InitialCondition::UniformFlow(PI * 0.18f64.powi(2) * 22.5))
+                .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
+                .outlet(BoundaryCondition::pressure(0.0))
+                .build()
+                .unwrap();
+        s.run_to_steady(SteadyCriterion {
+            tolerance: 1e-3,
+            max_time: 2.0,
+        })
+        .unwrap();
+        let z: Vec<f64> = (0..=60).map(|i| 0.1 * i as f64).collect();
+        for sec in s.sections(&z).unwrap() {
+            let p = m.solve(&sec).unwrap();
+            assert!(p.residual <= 1e-12 && p.iterations <= 10);
+            let scale = sec.velocity() * sec.radius() / 6.0;
+            // u_r is of the size of the (residual) wall motion, i.e. tiny
+            let worst = p.radial.iter().fold(0.0f64, |a, u| a.max(u.abs()));
+            assert!(
+                worst <= 1e-2 * scale + sec.wall_velocity().abs() * 2.0,
+                "{worst}"
+            );
+        }
+    }
+    // pulsatile states
+    let closure = PowerLawProfile::from_gamma(GAMMA).unwrap();
+    let (mut below, mut above, mut above_failed, mut worst_iterations) = (0, 0, 0, 0);
+    for severity in [1.0 - 0.1394 / 0.18, 0.4, 0.5] {
+        for s in pulsatile_sections(severity) {
+            let beta0 = s.radius().powi(2)
+                * s.velocity()
+                * closure.profile(0.0)
+                * (s.reference_radius_z / s.reference_radius).abs()
+                / 0.04;
+            match m.solve(&s) {
+                Ok(p) => {
+                    assert!(
+                        p.residual <= 1e-12 && p.iterations <= 10,
+                        "z = {}: {p:?}",
+                        s.z
+                    );
+                    assert_eq!(p.radial[0], 0.0);
+                    let wall = *p.radial.last().unwrap();
+                    assert!(
+                        (wall - s.wall_velocity()).abs()
+                            <= 1e-12 * s.wall_velocity().abs().max(1e-300)
+                    );
+                    worst_iterations = worst_iterations.max(p.iterations);
+                    if beta0 < J1_FIRST_ZERO.powi(2) {
+                        below += 1
+                    } else {
+                        above += 1
+                    }
+                }
+                Err(Error::RadialNotConverged { .. }) => {
+                    assert!(
+                        beta0 >= J1_FIRST_ZERO.powi(2),
+                        "no convergence below the first resonance: z = {}, |β(0)| = {beta0}",
+                        s.z
+                    );
+                    above_failed += 1;
+                }
+                Err(e) => panic!("{e}"),
+            }
+        }
+    }
+    eprintln!(
+        "pulsatile: {below} sections below the resonance converged (worst {worst_iterations} \
+         iterations); above it {above} converged, {above_failed} failed"
+    );
+    assert!(below > 100 && worst_iterations >= 1);
+}
+
+/// Second-order convergence under r-grid refinement.
+#[test]
+fn momentum_ode_converges_with_the_r_grid() {
+    let sections = pulsatile_sections(0.5);
+    let s = sections
+        .iter()
+        .max_by(|a, b| a.wall_velocity().abs().total_cmp(&b.wall_velocity().abs()))
+        .unwrap();
+    let solve = |n: usize| {
+        MomentumReconstruction::new(PowerLawProfile::from_gamma(GAMMA).unwrap(), 0.04, 6.0)
+            .unwrap()
+            .with_intervals(n)
+            .unwrap()
+            .solve(s)
+            .unwrap()
+    };
+    let fine = solve(1600);
+    let errs: Vec<f64> = [50, 100, 200, 400]
+        .iter()
+        .map(|&n| {
+            let p = solve(n);
+            let step = 1600 / n;
+            p.radial
+                .iter()
+                .enumerate()
+                .map(|(j, u)| (u - fine.radial[j * step]).abs())
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    eprintln!("r-grid study at z = {}: errors {errs:?}", s.z);
+    for w in errs.windows(2) {
+        assert!((w[0] / w[1]).log2() > 1.8, "{errs:?}");
+    }
+}
+
+/// The same section in CGS and SI gives the same profile after conversion.
+#[test]
+fn momentum_ode_is_unit_independent() {
+    let solve = |len: f64| {
+        // a gently converging section, below the Bessel resonance of the
+        // linearised operator (see newton_converges_on_the_paper_cases)
+        let s = section(0.13 * len, 45.0 * len, 0.2 * len, 0.13 * len, -0.05);
+        MomentumReconstruction::new(
+            PowerLawProfile::from_gamma(GAMMA).unwrap(),
+            0.04 * len * len,
+            6.0 * len,
+        )
+        .unwrap()
+        .solve(&s)
+        .unwrap()
+    };
+    let (cgs, si) = (solve(1.0), solve(0.01));
+    let scale = cgs.radial.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for (a, b) in cgs.radial.iter().zip(&si.radial) {
+        assert!((a * 0.01 - b).abs() <= 1e-9 * scale * 0.01);
+    }
 }

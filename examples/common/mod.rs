@@ -72,6 +72,9 @@ impl Model<f64> for Established {
     fn reference_radius(&self, p: &Self::Point) -> f64 {
         self.inner.reference_radius(p)
     }
+    fn reference_radius_derivative(&self, p: &Self::Point) -> f64 {
+        self.inner.reference_radius_derivative(p)
+    }
     fn density(&self) -> f64 {
         self.inner.density()
     }
