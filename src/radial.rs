@@ -176,6 +176,23 @@ impl<C> KinematicReconstruction<C> {
 /// that does not follow from the retained terms; see docs/theory.md).
 ///
 /// Computations are carried out in f64.
+///
+/// ```
+/// use bloodflow1d::closure::PowerLawProfile;
+/// use bloodflow1d::radial::{MomentumReconstruction, Section};
+/// let m = MomentumReconstruction::new(PowerLawProfile::from_gamma(9.0).unwrap(), 0.04, 6.0)
+///     .unwrap();
+/// // a diverging, expanding section (CGS): dR/dt = 0.1 cm/s
+/// let r: f64 = 0.12;
+/// let a = std::f64::consts::PI * r * r;
+/// let s = Section { z: 2.8, area: a, flow: 50.0 * a, area_z: 0.0, flow_z: 0.0,
+///     area_t: 0.1 * 2.0 * std::f64::consts::PI * r,
+///     reference_radius: r, reference_radius_z: 0.05 };
+/// let p = m.solve(&s).unwrap();
+/// assert!(p.residual <= 1e-12 && p.iterations <= 10);
+/// assert_eq!(p.radial[0], 0.0);
+/// assert!((p.radial.last().unwrap() - 0.1).abs() < 1e-12);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MomentumReconstruction<C> {
     closure: C,
@@ -381,6 +398,21 @@ impl<C> MomentumReconstruction<C> {
 
 /// A 2D velocity field on an nz × nr grid that follows the wall:
 /// r_ij = (j/(nr-1)) R(z_i).
+///
+/// ```
+/// use bloodflow1d::closure::PowerLawProfile;
+/// use bloodflow1d::radial::{KinematicReconstruction, RadialField, Section};
+/// let recon = KinematicReconstruction::new(PowerLawProfile::poiseuille());
+/// let sections: Vec<Section<f64>> = (0..3)
+///     .map(|i| Section { z: i as f64, area: 0.1, flow: 1.0, area_z: 0.0, flow_z: 0.0,
+///         area_t: 0.0, reference_radius: 0.18, reference_radius_z: 0.0 })
+///     .collect();
+/// let field = RadialField::from_sections(&recon, &sections, &[0.0; 3], 5).unwrap();
+/// assert_eq!(field.axial.len(), 15);
+/// assert!(field.radial.iter().all(|u| *u == 0.0)); // straight, steady: parallel flow
+/// let path = std::env::temp_dir().join("bloodflow1d-doc-field.vtk");
+/// field.write_vtk(&path).unwrap();
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct RadialField<T> {
     /// Number of axial stations.
