@@ -4,14 +4,14 @@
 mod common;
 
 use bloodflow1d::prelude::*;
-use bloodflow1d::radial::{KinematicReconstruction, RadialField};
+use bloodflow1d::radial::{KinematicReconstruction, MomentumReconstruction, RadialField};
 use common::cases::{E, H, LENGTH, NU, PEAK_VELOCITY, RHO, RMAX, SIGMA};
 
 const CM: f64 = 0.01; // m
 const DYN_PER_CM2: f64 = 0.1; // Pa
 const G_PER_CM3: f64 = 1000.0; // kg/m^3
 
-fn run(si: bool) -> (Vec<Sample<f64>>, RadialField<f64>) {
+fn run(si: bool) -> (Vec<Sample<f64>>, RadialField<f64>, Vec<Vec<f64>>) {
     let (len, press, dens) = if si {
         (CM, DYN_PER_CM2, G_PER_CM3)
     } else {
@@ -50,13 +50,25 @@ fn run(si: bool) -> (Vec<Sample<f64>>, RadialField<f64>) {
     let sections = s.sections(&z).unwrap();
     let recon = KinematicReconstruction::new(PowerLawProfile::from_gamma(9.0).unwrap());
     let field = RadialField::from_sections(&recon, &sections, &p, 21).unwrap();
-    (samples, field)
+    // and the momentum-ODE reconstruction at the paper's probe lines
+    let momentum = MomentumReconstruction::new(
+        PowerLawProfile::from_gamma(9.0).unwrap(),
+        NU * len * len,
+        LENGTH * len,
+    )
+    .unwrap();
+    let probes = s.sections(&[2.16 * len, 2.82 * len]).unwrap();
+    let profiles = probes
+        .iter()
+        .map(|sec| momentum.solve(sec).unwrap().radial)
+        .collect();
+    (samples, field, profiles)
 }
 
 #[test]
 fn cgs_and_si_runs_agree() {
-    let (cgs, cgs_field) = run(false);
-    let (si, si_field) = run(true);
+    let (cgs, cgs_field, cgs_momentum) = run(false);
+    let (si, si_field, si_momentum) = run(true);
     let p_scale = cgs.iter().map(|s| s.pressure.abs()).fold(0.0, f64::max);
     for (c, s) in cgs.iter().zip(&si) {
         let rel = |a: f64, b: f64, scale: f64| (a - b).abs() / scale;
@@ -100,6 +112,18 @@ fn cgs_and_si_runs_agree() {
         assert!(
             (cgs_field.radial[k] * CM - si_field.radial[k]).abs() <= 1e-9 * ur_scale,
             "u_r at {k}"
+        );
+    }
+    // momentum ODE: the steady wall barely moves, so u_r is tiny; compare on
+    // the scale of the kinematic radial velocity and relative to itself
+    for (a, b) in cgs_momentum
+        .iter()
+        .flatten()
+        .zip(si_momentum.iter().flatten())
+    {
+        assert!(
+            (a * CM - b).abs() <= 1e-9 * ur_scale,
+            "momentum u_r {a} vs {b}"
         );
     }
 }
