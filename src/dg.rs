@@ -77,6 +77,7 @@ pub struct DgOperator<T: Real, L: BalanceLaw<T>, F, S, B> {
     interface_jump: Vec<State<T>>,
     states: Vec<State<T>>,
     gradients: Vec<State<T>>,
+    fluxes: Vec<State<T>>,
     sources: Vec<State<T>>,
 }
 
@@ -133,6 +134,7 @@ where
             interface_jump: vec![State::zeros(); ne + 1],
             states: vec![State::zeros(); nq],
             gradients: vec![State::zeros(); nq],
+            fluxes: vec![State::zeros(); nq],
             sources: vec![State::zeros(); nq],
             mesh,
             element,
@@ -182,6 +184,102 @@ where
         (v, d * self.inv_half_width[e])
     }
 
+    /// Volume, source and lifting terms of every element for MD = k + 1 modes.
+    #[inline(always)]
+    fn volume_terms<const MD: usize>(
+        &mut self,
+        t: T,
+        u: &[T],
+        du: &mut [T],
+        gradients: bool,
+    ) -> Result<(), NumericsError> {
+        let nq = self.element.points();
+        let ne = self.mesh.elements();
+        let e_ref = &self.element;
+        let half = T::of(0.5);
+        let mut scale = [T::zero(); MD];
+        for (j, s) in scale.iter_mut().enumerate() {
+            *s = T::of_usize(2 * j + 1) * half;
+        }
+        for e in 0..ne {
+            let jac = self.inv_half_width[e];
+            let pts = &self.points_quad[e * nq..(e + 1) * nq];
+            let ue = &u[e * MD * 2..(e + 1) * MD * 2];
+            let mut c = [State::<T>::zeros(); MD];
+            for j in 0..MD {
+                c[j] = State::new(ue[2 * j], ue[2 * j + 1]);
+            }
+            for q in 0..nq {
+                let phi = &e_ref.phi[q * MD..(q + 1) * MD];
+                let mut v = State::zeros();
+                for j in 0..MD {
+                    v += c[j] * phi[j];
+                }
+                if !self.law.is_admissible(&v, &pts[q]) {
+                    return Err(NumericsError::InadmissibleState {
+                        t: t.as_f64(),
+                        z: self.z_quad[e * nq + q].as_f64(),
+                        state: [v[0].as_f64(), v[1].as_f64()],
+                    });
+                }
+                self.states[q] = v;
+                if gradients {
+                    let dphi = &e_ref.dphi[q * MD..(q + 1) * MD];
+                    let mut d = State::zeros();
+                    for j in 0..MD {
+                        d += c[j] * dphi[j];
+                    }
+                    self.gradients[q] = d * jac;
+                }
+            }
+            let data = ElementData {
+                t,
+                element: e,
+                z: &self.z_quad[e * nq..(e + 1) * nq],
+                states: &self.states[..nq],
+                gradients: &self.gradients[..nq],
+                points: pts,
+            };
+            self.source.element_terms(
+                &self.law,
+                &data,
+                &mut self.fluxes[..nq],
+                &mut self.sources[..nq],
+            );
+            let h2 = self.half_width[e];
+            let mut acc = [State::<T>::zeros(); MD];
+            for q in 0..nq {
+                let f = self.fluxes[q];
+                let s = self.sources[q] * h2;
+                let wd = &e_ref.w_dphi[q * MD..(q + 1) * MD];
+                let wp = &e_ref.w_phi[q * MD..(q + 1) * MD];
+                for j in 0..MD {
+                    acc[j] += f * wd[j] + s * wp[j];
+                }
+            }
+            let mut fr = self.interface_flux[e + 1];
+            let mut fl = self.interface_flux[e];
+            if gradients {
+                // +jump φ_j(1) enters like -F*: subtract it from F*_{e+1/2};
+                // +jump φ_j(-1) enters like +F* φ_j(-1): add it to F*_{e-1/2}.
+                fr -= self.interface_jump[e + 1];
+                fl += self.interface_jump[e];
+            }
+            let out = &mut du[e * MD * 2..(e + 1) * MD * 2];
+            for j in 0..MD {
+                let r = if j % 2 == 0 {
+                    acc[j] - fr + fl
+                } else {
+                    acc[j] - fr - fl
+                };
+                let sc = scale[j] * jac;
+                out[2 * j] = r[0] * sc;
+                out[2 * j + 1] = r[1] * sc;
+            }
+        }
+        Ok(())
+    }
+
     fn inadmissible(&self, t: T, z: T, u: &State<T>) -> NumericsError {
         NumericsError::InadmissibleState {
             t: t.as_f64(),
@@ -205,7 +303,6 @@ where
 
     fn rhs(&mut self, t: T, u: &[T], du: &mut [T]) -> Result<T, NumericsError> {
         let m = self.element.modes();
-        let nq = self.element.points();
         let ne = self.mesh.elements();
         let coef = |e: usize, j: usize| State::new(u[(e * m + j) * 2], u[(e * m + j) * 2 + 1]);
 
@@ -296,72 +393,16 @@ where
             }
         }
 
-        // Volume and source integrals, element by element.
-        let e_ref = &self.element;
-        for e in 0..ne {
-            let jac = self.inv_half_width[e];
-            let pts = &self.points_quad[e * nq..(e + 1) * nq];
-            for q in 0..nq {
-                let row = q * m;
-                let mut v = State::zeros();
-                for j in 0..m {
-                    v += coef(e, j) * e_ref.phi[row + j];
-                }
-                if !self.law.is_admissible(&v, &pts[q]) {
-                    return Err(NumericsError::InadmissibleState {
-                        t: t.as_f64(),
-                        z: self.z_quad[e * nq + q].as_f64(),
-                        state: [v[0].as_f64(), v[1].as_f64()],
-                    });
-                }
-                self.states[q] = v;
-                if gradients {
-                    let mut d = State::zeros();
-                    for j in 0..m {
-                        d += coef(e, j) * e_ref.dphi[row + j];
-                    }
-                    self.gradients[q] = d * jac;
-                }
-            }
-            let data = ElementData {
-                t,
-                element: e,
-                z: &self.z_quad[e * nq..(e + 1) * nq],
-                states: &self.states,
-                gradients: &self.gradients,
-                points: pts,
-            };
-            self.source
-                .element_source(&self.law, &data, &mut self.sources);
-            let h2 = self.half_width[e];
-            let mut acc = [State::<T>::zeros(); crate::basis::MAX_DEGREE + 1];
-            for q in 0..nq {
-                let f = self.law.flux(&self.states[q], &pts[q]);
-                let s = self.sources[q] * h2;
-                let row = q * m;
-                for (j, a) in acc.iter_mut().enumerate().take(m) {
-                    *a += f * e_ref.w_dphi[row + j] + s * e_ref.w_phi[row + j];
-                }
-            }
-            let mut fr = self.interface_flux[e + 1];
-            let mut fl = self.interface_flux[e];
-            if gradients {
-                // +jump φ_j(1) enters like -F*: subtract it from F*_{e+1/2};
-                // +jump φ_j(-1) enters like +F* φ_j(-1): add it to F*_{e-1/2}.
-                fr -= self.interface_jump[e + 1];
-                fl += self.interface_jump[e];
-            }
-            for (j, a) in acc.iter().enumerate().take(m) {
-                let mut r = *a - fr;
-                if j % 2 == 0 {
-                    r += fl;
-                } else {
-                    r -= fl;
-                }
-                let scale = T::of_usize(2 * j + 1) * jac * T::of(0.5);
-                du[(e * m + j) * 2] = r[0] * scale;
-                du[(e * m + j) * 2 + 1] = r[1] * scale;
-            }
+        // Volume and source integrals, element by element, with the number of
+        // modes as a compile-time constant so the mode loops unroll.
+        match m {
+            1 => self.volume_terms::<1>(t, u, du, gradients)?,
+            2 => self.volume_terms::<2>(t, u, du, gradients)?,
+            3 => self.volume_terms::<3>(t, u, du, gradients)?,
+            4 => self.volume_terms::<4>(t, u, du, gradients)?,
+            5 => self.volume_terms::<5>(t, u, du, gradients)?,
+            6 => self.volume_terms::<6>(t, u, du, gradients)?,
+            _ => self.volume_terms::<7>(t, u, du, gradients)?,
         }
         let tail = self.coefficients();
         du[tail] = self.interface_flux[0][0];

@@ -54,10 +54,8 @@ impl<T: Real> NumericalFlux<T> for LocalLaxFriedrichs {
         right: &State<T>,
         p: &L::Point,
     ) -> (State<T>, T) {
-        let fl = law.flux(left, p);
-        let fr = law.flux(right, p);
-        let [a, b] = law.eigenvalues(left, p);
-        let [c, d] = law.eigenvalues(right, p);
+        let (fl, [a, b]) = law.flux_and_eigenvalues(left, p);
+        let (fr, [c, d]) = law.flux_and_eigenvalues(right, p);
         let s = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
         let half = T::of(0.5);
         ((fl + fr) * half - (right - left) * (half * s), s)

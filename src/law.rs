@@ -50,6 +50,25 @@ pub trait BalanceLaw<T: Real> {
     /// Eigenvalues of the flux Jacobian, ascending: [λ-, λ+].
     fn eigenvalues(&self, u: &State<T>, p: &Self::Point) -> [T; 2];
 
+    /// Flux and source together (the DG volume loop needs both at every
+    /// quadrature point); override to share work such as 1/A.
+    #[inline]
+    fn flux_and_source(
+        &self,
+        u: &State<T>,
+        du: &State<T>,
+        p: &Self::Point,
+    ) -> (State<T>, State<T>) {
+        (self.flux(u, p), self.source(u, du, p))
+    }
+
+    /// Flux and eigenvalues together (numerical fluxes need both at every
+    /// trace); override to share work.
+    #[inline]
+    fn flux_and_eigenvalues(&self, u: &State<T>, p: &Self::Point) -> (State<T>, [T; 2]) {
+        (self.flux(u, p), self.eigenvalues(u, p))
+    }
+
     /// Right eigenvectors (columns, ordered as [`BalanceLaw::eigenvalues`]).
     /// The default derives them from the Jacobian.
     fn right_eigenvectors(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {

@@ -76,6 +76,7 @@ pub struct ClassicalModel<T, G, W, C> {
     vessel: Vessel<T, G, W, C>,
     alpha: T,
     friction: T,
+    inv_density: T,
 }
 
 /// The extended 1D model of Canic, Guo, Wang, Yue and Zheng for stenotic
@@ -101,6 +102,9 @@ pub struct ExtendedModel<T, G, W, C> {
     alpha: T,
     friction: T,
     shear: T,
+    /// s ν, the coefficient of the viscous pressure source.
+    shear_viscosity: T,
+    inv_density: T,
 }
 
 impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> ClassicalModel<T, G, W, C> {
@@ -109,6 +113,7 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> ClassicalModel<T, G,
         Self {
             alpha: vessel.closure.alpha(),
             friction: vessel.friction_coefficient(),
+            inv_density: T::one() / vessel.fluid.density(),
             vessel,
         }
     }
@@ -125,6 +130,9 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> ExtendedModel<T, G, 
             alpha: vessel.closure.alpha(),
             friction: vessel.friction_coefficient(),
             shear: vessel.closure.wall_shear_factor(),
+            shear_viscosity: vessel.closure.wall_shear_factor()
+                * vessel.fluid.kinematic_viscosity(),
+            inv_density: T::one() / vessel.fluid.density(),
             vessel,
         }
     }
@@ -142,30 +150,70 @@ mod common {
     #[inline(always)]
     pub fn flux<T: Real, W: WallLaw<T>>(
         wall: &W,
-        rho: T,
+        inv_rho: T,
         a: T,
         u: &State<T>,
         p: &W::Point,
     ) -> State<T> {
         let (area, q) = (u[0], u[1]);
-        State::new(q, a * q * q / area + wall.flux_potential(area, p) / rho)
+        let vel = q / area;
+        State::new(q, a * q * vel + wall.flux_potential(area, p) * inv_rho)
+    }
+
+    /// Flux and eigenvalues with one division and the tube law's shared
+    /// evaluation; bitwise equal to `flux` and `eigenvalues` separately.
+    #[inline(always)]
+    pub fn flux_and_eigenvalues<T: Real, W: WallLaw<T>>(
+        wall: &W,
+        inv_rho: T,
+        a: T,
+        u: &State<T>,
+        p: &W::Point,
+    ) -> (State<T>, [T; 2]) {
+        let (area, q) = (u[0], u[1]);
+        let vel = q / area;
+        let (potential, stiffness) = wall.flux_potential_and_area_stiffness(area, p);
+        let c2 = stiffness * inv_rho;
+        let root = (c2 + a * (a - T::one()) * vel * vel).sqrt();
+        (
+            State::new(q, a * q * vel + potential * inv_rho),
+            [a * vel - root, a * vel + root],
+        )
+    }
+
+    /// The source shared by both models, -K_R Q/A + S_geo/ρ.
+    #[inline(always)]
+    pub fn source<T: Real, W: WallLaw<T>>(
+        wall: &W,
+        inv_rho: T,
+        friction: T,
+        area: T,
+        velocity: T,
+        p: &W::Point,
+    ) -> T {
+        -friction * velocity + wall.geometric_source(area, p) * inv_rho
     }
 
     #[inline(always)]
-    pub fn sound_speed_sq<T: Real, W: WallLaw<T>>(wall: &W, rho: T, area: T, p: &W::Point) -> T {
-        area * wall.pressure_derivative(area, p) / rho
+    pub fn sound_speed_sq<T: Real, W: WallLaw<T>>(
+        wall: &W,
+        inv_rho: T,
+        area: T,
+        p: &W::Point,
+    ) -> T {
+        wall.area_stiffness(area, p) * inv_rho
     }
 
     #[inline(always)]
     pub fn jacobian<T: Real, W: WallLaw<T>>(
         wall: &W,
-        rho: T,
+        inv_rho: T,
         a: T,
         u: &State<T>,
         p: &W::Point,
     ) -> Matrix2<T> {
         let vel = u[1] / u[0];
-        let c2 = sound_speed_sq(wall, rho, u[0], p);
+        let c2 = sound_speed_sq(wall, inv_rho, u[0], p);
         Matrix2::new(
             T::zero(),
             T::one(),
@@ -177,13 +225,13 @@ mod common {
     #[inline(always)]
     pub fn eigenvalues<T: Real, W: WallLaw<T>>(
         wall: &W,
-        rho: T,
+        inv_rho: T,
         a: T,
         u: &State<T>,
         p: &W::Point,
     ) -> [T; 2] {
         let vel = u[1] / u[0];
-        let c2 = sound_speed_sq(wall, rho, u[0], p);
+        let c2 = sound_speed_sq(wall, inv_rho, u[0], p);
         let root = (c2 + a * (a - T::one()) * vel * vel).sqrt();
         [a * vel - root, a * vel + root]
     }
@@ -219,44 +267,33 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T>
 
     #[inline]
     fn flux(&self, u: &State<T>, p: &Self::Point) -> State<T> {
-        common::flux(
-            &self.vessel.wall,
-            self.vessel.fluid.density(),
-            self.alpha,
-            u,
-            &p.wall,
-        )
+        common::flux(&self.vessel.wall, self.inv_density, self.alpha, u, &p.wall)
     }
 
     fn flux_jacobian(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
-        common::jacobian(
-            &self.vessel.wall,
-            self.vessel.fluid.density(),
-            self.alpha,
-            u,
-            &p.wall,
-        )
+        common::jacobian(&self.vessel.wall, self.inv_density, self.alpha, u, &p.wall)
     }
 
     #[inline]
     fn source(&self, u: &State<T>, _du: &State<T>, p: &Self::Point) -> State<T> {
-        let rho = self.vessel.fluid.density();
         let (area, q) = (u[0], u[1]);
+        let vel = q / area;
         State::new(
             T::zero(),
-            -self.friction * q / area + self.vessel.wall.geometric_source(area, &p.wall) / rho,
+            common::source(
+                &self.vessel.wall,
+                self.inv_density,
+                self.friction,
+                area,
+                vel,
+                &p.wall,
+            ),
         )
     }
 
     #[inline]
     fn eigenvalues(&self, u: &State<T>, p: &Self::Point) -> [T; 2] {
-        common::eigenvalues(
-            &self.vessel.wall,
-            self.vessel.fluid.density(),
-            self.alpha,
-            u,
-            &p.wall,
-        )
+        common::eigenvalues(&self.vessel.wall, self.inv_density, self.alpha, u, &p.wall)
     }
 }
 
@@ -268,39 +305,32 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T>
     #[inline]
     fn flux(&self, u: &State<T>, p: &Self::Point) -> State<T> {
         let a = self.alpha + p.alpha_correction;
-        common::flux(
-            &self.vessel.wall,
-            self.vessel.fluid.density(),
-            a,
-            u,
-            &p.wall,
-        )
+        common::flux(&self.vessel.wall, self.inv_density, a, u, &p.wall)
     }
 
     fn flux_jacobian(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
         let a = self.alpha + p.alpha_correction;
-        common::jacobian(
-            &self.vessel.wall,
-            self.vessel.fluid.density(),
-            a,
-            u,
-            &p.wall,
-        )
+        common::jacobian(&self.vessel.wall, self.inv_density, a, u, &p.wall)
     }
 
     #[inline]
     fn source(&self, u: &State<T>, du: &State<T>, p: &Self::Point) -> State<T> {
-        let rho = self.vessel.fluid.density();
-        let nu = self.vessel.fluid.kinematic_viscosity();
         let (area, q) = (u[0], u[1]);
         let vel = q / area;
         let viscous_pressure =
-            self.shear * nu * ((du[1] - vel * du[0]) * p.dln_radius + q * p.d2ln_radius);
+            self.shear_viscosity * ((du[1] - vel * du[0]) * p.dln_radius + q * p.d2ln_radius);
+        // The classical part first, so that with constant R0 (all extra terms
+        // exactly zero) both models produce identical numbers.
         State::new(
             T::zero(),
-            -self.friction * q / area
-                + self.vessel.wall.geometric_source(area, &p.wall) / rho
-                + p.alpha_correction_derivative * q * vel
+            common::source(
+                &self.vessel.wall,
+                self.inv_density,
+                self.friction,
+                area,
+                vel,
+                &p.wall,
+            ) + p.alpha_correction_derivative * q * vel
                 - viscous_pressure,
         )
     }
@@ -311,19 +341,46 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T>
 
     fn source_gradient_matrix(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
         // -s ν ∂z ln R0 (Q_z - U A_z)
-        let k = self.shear * self.vessel.fluid.kinematic_viscosity() * p.dln_radius;
+        let k = self.shear_viscosity * p.dln_radius;
         Matrix2::new(T::zero(), T::zero(), k * u[1] / u[0], -k)
     }
 
     #[inline]
     fn eigenvalues(&self, u: &State<T>, p: &Self::Point) -> [T; 2] {
         let a = self.alpha + p.alpha_correction;
-        common::eigenvalues(
-            &self.vessel.wall,
-            self.vessel.fluid.density(),
-            a,
-            u,
-            &p.wall,
+        common::eigenvalues(&self.vessel.wall, self.inv_density, a, u, &p.wall)
+    }
+
+    #[inline]
+    fn flux_and_eigenvalues(&self, u: &State<T>, p: &Self::Point) -> (State<T>, [T; 2]) {
+        let a = self.alpha + p.alpha_correction;
+        common::flux_and_eigenvalues(&self.vessel.wall, self.inv_density, a, u, &p.wall)
+    }
+
+    #[inline]
+    fn flux_and_source(
+        &self,
+        u: &State<T>,
+        du: &State<T>,
+        p: &Self::Point,
+    ) -> (State<T>, State<T>) {
+        let (area, q) = (u[0], u[1]);
+        let vel = q / area;
+        let w = &self.vessel.wall;
+        let a = self.alpha + p.alpha_correction;
+        let viscous_pressure =
+            self.shear_viscosity * ((du[1] - vel * du[0]) * p.dln_radius + q * p.d2ln_radius);
+        (
+            State::new(
+                q,
+                a * q * vel + w.flux_potential(area, &p.wall) * self.inv_density,
+            ),
+            State::new(
+                T::zero(),
+                common::source(w, self.inv_density, self.friction, area, vel, &p.wall)
+                    + p.alpha_correction_derivative * q * vel
+                    - viscous_pressure,
+            ),
         )
     }
 }

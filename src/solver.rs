@@ -540,6 +540,12 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>> S
         &self.operator
     }
 
+    /// The DG operator, mutably (to evaluate the right-hand side directly,
+    /// e.g. for benchmarks).
+    pub fn operator_mut(&mut self) -> &mut DgOperator<T, M, F, S, BoundaryCondition<T>> {
+        &mut self.operator
+    }
+
     /// DG coefficients, `[(e * (k+1) + j) * 2 + v]` (v = 0: A, v = 1: Q).
     pub fn coefficients(&self) -> &[T] {
         &self.u[..self.operator.coefficients()]

@@ -31,6 +31,21 @@ pub struct ElementData<'a, T, P> {
 pub trait SourceDiscretization<T: Real, L: BalanceLaw<T>> {
     /// Writes the source at each quadrature point of the element into `out`.
     fn element_source(&self, law: &L, element: &ElementData<'_, T, L::Point>, out: &mut [State<T>]);
+
+    /// Writes the physical flux and the source at each quadrature point. The
+    /// default evaluates the flux and calls [`SourceDiscretization::element_source`].
+    fn element_terms(
+        &self,
+        law: &L,
+        element: &ElementData<'_, T, L::Point>,
+        fluxes: &mut [State<T>],
+        sources: &mut [State<T>],
+    ) {
+        for (q, f) in fluxes.iter_mut().enumerate() {
+            *f = law.flux(&element.states[q], &element.points[q]);
+        }
+        self.element_source(law, element, sources);
+    }
 }
 
 /// S(u, ∂z u) evaluated at each quadrature point (the paper's choice).
@@ -42,6 +57,20 @@ impl<T: Real, L: BalanceLaw<T>> SourceDiscretization<T, L> for Pointwise {
     fn element_source(&self, law: &L, e: &ElementData<'_, T, L::Point>, out: &mut [State<T>]) {
         for (q, o) in out.iter_mut().enumerate() {
             *o = law.source(&e.states[q], &e.gradients[q], &e.points[q]);
+        }
+    }
+
+    #[inline]
+    fn element_terms(
+        &self,
+        law: &L,
+        e: &ElementData<'_, T, L::Point>,
+        fluxes: &mut [State<T>],
+        sources: &mut [State<T>],
+    ) {
+        for q in 0..sources.len() {
+            (fluxes[q], sources[q]) =
+                law.flux_and_source(&e.states[q], &e.gradients[q], &e.points[q]);
         }
     }
 }
@@ -74,6 +103,19 @@ impl<T: Real, L: BalanceLaw<T>, S: SourceDiscretization<T, L>, F: Fn(T, T) -> St
     fn element_source(&self, law: &L, e: &ElementData<'_, T, L::Point>, out: &mut [State<T>]) {
         self.inner.element_source(law, e, out);
         for (q, o) in out.iter_mut().enumerate() {
+            *o += (self.forcing)(e.z[q], e.t);
+        }
+    }
+
+    fn element_terms(
+        &self,
+        law: &L,
+        e: &ElementData<'_, T, L::Point>,
+        fluxes: &mut [State<T>],
+        sources: &mut [State<T>],
+    ) {
+        self.inner.element_terms(law, e, fluxes, sources);
+        for (q, o) in sources.iter_mut().enumerate() {
             *o += (self.forcing)(e.z[q], e.t);
         }
     }

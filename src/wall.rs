@@ -40,6 +40,11 @@ pub trait WallLaw<T: Real> {
     fn pressure(&self, area: T, point: &Self::Point) -> T;
     /// ∂p1/∂A.
     fn pressure_derivative(&self, area: T, point: &Self::Point) -> T;
+    /// A ∂p1/∂A (so that c^2 = A ∂p1/∂A / ρ); override when it is cheaper
+    /// than the product.
+    fn area_stiffness(&self, area: T, point: &Self::Point) -> T {
+        area * self.pressure_derivative(area, point)
+    }
     /// The area at which p1 = `pressure`, if one exists.
     fn area(&self, pressure: T, point: &Self::Point) -> Option<T>;
     /// Reference area A0(z), where p1 = p_ext.
@@ -48,6 +53,15 @@ pub trait WallLaw<T: Real> {
     fn flux_potential(&self, area: T, point: &Self::Point) -> T;
     /// Geometric source S_geo(A) = ∂I/∂z|_A - A ∂p1/∂z|_A.
     fn geometric_source(&self, area: T, point: &Self::Point) -> T;
+
+    /// (I(A), A ∂p1/∂A) together; override to share work.
+    #[inline]
+    fn flux_potential_and_area_stiffness(&self, area: T, point: &Self::Point) -> (T, T) {
+        (
+            self.flux_potential(area, point),
+            self.area_stiffness(area, point),
+        )
+    }
 }
 
 /// How the stiffness G of [`SqrtAreaWall`] is given.
@@ -221,6 +235,11 @@ impl<T: Real> WallLaw<T> for SqrtAreaWall<T> {
         p.stiffness / (T::of(2.0) * area.sqrt())
     }
 
+    #[inline]
+    fn area_stiffness(&self, area: T, p: &SqrtAreaPoint<T>) -> T {
+        T::of(0.5) * (p.stiffness * area.sqrt())
+    }
+
     fn area(&self, pressure: T, p: &SqrtAreaPoint<T>) -> Option<T> {
         let root = p.sqrt_reference_area + (pressure - p.external_pressure) / p.stiffness;
         (root > T::zero() && root.is_finite()).then(|| root * root)
@@ -232,7 +251,13 @@ impl<T: Real> WallLaw<T> for SqrtAreaWall<T> {
 
     #[inline]
     fn flux_potential(&self, area: T, p: &SqrtAreaPoint<T>) -> T {
-        p.stiffness * area * area.sqrt() / T::of(3.0)
+        p.stiffness * area.sqrt() * area * T::of(1.0 / 3.0)
+    }
+
+    #[inline]
+    fn flux_potential_and_area_stiffness(&self, area: T, p: &SqrtAreaPoint<T>) -> (T, T) {
+        let g_root = p.stiffness * area.sqrt();
+        (g_root * area * T::of(1.0 / 3.0), T::of(0.5) * g_root)
     }
 
     #[inline]

@@ -156,11 +156,9 @@ fn steady_flow_in_a_straight_inviscid_vessel_is_parallel() {
         .outlet(BoundaryCondition::pressure(0.0))
         .build()
         .unwrap();
-    s.run_to_steady(SteadyCriterion {
-        tolerance: 1e-10,
-        max_time: 1.0,
-    })
-    .unwrap();
+    // the initial state is already the steady state; march a while to let
+    // any discretisation transient show
+    s.advance_to(0.2).unwrap();
     let z: Vec<f64> = (0..=50).map(|i| 0.1 * i as f64).collect();
     let sections = s.sections(&z).unwrap();
     let r = recon();
