@@ -1,30 +1,27 @@
-//! Benchmarks of the DG kernel: one right-hand-side evaluation and one
-//! SSP-RK3 step of the extended model on the paper's 50 % stenosis.
+//! Benchmarks of the DG kernel on the paper's 50 % stenosis (extended model):
+//! one right-hand-side evaluation (one RK stage) and one SSP-RK3 step, for
+//! k = 1..4 and N = 100, 1000, 10 000.
 //!
 //! `cargo bench --bench dg_kernel`
 
 use bloodflow1d::prelude::*;
+use bloodflow1d::time::SemiDiscretization;
 
 fn main() {
     divan::main();
 }
 
-type V = Vessel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
+type Extended = ExtendedModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
 
-fn vessel() -> V {
-    Vessel::new(
+fn solver(elements: usize, degree: usize) -> Solver<f64, Extended> {
+    let vessel = Vessel::new(
         PaperStenosis::new(6.0, 0.18, 0.5).unwrap(),
         SqrtAreaWall::thin_shell(0.06, 5.02e6, 0.5, 0.18, 0.0).unwrap(),
         PowerLawProfile::from_gamma(9.0).unwrap(),
         Fluid::new(1.055, 0.04).unwrap(),
     )
-    .unwrap()
-}
-
-type Extended = ExtendedModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
-
-fn solver(elements: usize, degree: usize) -> Solver<f64, Extended> {
-    SolverBuilder::new(ExtendedModel::new(vessel()))
+    .unwrap();
+    SolverBuilder::new(ExtendedModel::new(vessel))
         .elements(elements)
         .degree(degree)
         .initial_condition(InitialCondition::UniformFlow(2.29))
@@ -34,7 +31,34 @@ fn solver(elements: usize, degree: usize) -> Solver<f64, Extended> {
         .unwrap()
 }
 
-#[divan::bench(args = [(100, 1), (100, 2), (100, 3), (100, 4), (1000, 2), (10000, 2)])]
+const CASES: [(usize, usize); 12] = [
+    (100, 1),
+    (100, 2),
+    (100, 3),
+    (100, 4),
+    (1000, 1),
+    (1000, 2),
+    (1000, 3),
+    (1000, 4),
+    (10000, 1),
+    (10000, 2),
+    (10000, 3),
+    (10000, 4),
+];
+
+/// One right-hand-side evaluation; (N, k).
+#[divan::bench(args = CASES)]
+fn rhs(bencher: divan::Bencher, (elements, degree): (usize, usize)) {
+    let mut s = solver(elements, degree);
+    let mut u = vec![0.0; s.operator().len()];
+    u[..s.coefficients().len()].copy_from_slice(s.coefficients());
+    let mut du = vec![0.0; u.len()];
+    let op = s.operator_mut();
+    bencher.bench_local(|| op.rhs(0.0, &u, &mut du).unwrap());
+}
+
+/// One SSP-RK3 step (three stages, CFL time step); (N, k).
+#[divan::bench(args = CASES)]
 fn ssp_rk3_step(bencher: divan::Bencher, (elements, degree): (usize, usize)) {
     let mut s = solver(elements, degree);
     bencher.bench_local(|| s.step().unwrap());

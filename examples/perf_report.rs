@@ -6,6 +6,14 @@
 //!   RK stage) of the extended model on the paper's 50 % stenosis, divided by
 //!   the number of degrees of freedom N (k+1) 2, for k = 2, N = 1000; median of
 //!   repeated runs. Also printed per k for k = 1..4 (`ns_per_dof_stage_k1`, ...).
+//! * `paper_settings_ms`: the 50 % extended case at the settings of the
+//!   paper's published code (P1, N = 100, 12 Gauss points, fixed dt = 1e-5,
+//!   100 001 SSP-RK3 steps).
+//! * `march_ms`: time-marching the 50 % extended case to its steady state
+//!   (residual 1e-6 per second) at the example's default resolution (N = 100, P5).
+//! * `peak_rss_kib`: peak resident set size of this process (Linux).
+//!
+//! `cargo run --release --example perf_report -- --quick` skips the two long runs.
 
 mod common;
 
@@ -21,21 +29,9 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// Median wall time of one RHS evaluation per degree of freedom, in ns.
 fn ns_per_dof_stage(elements: usize, degree: usize) -> Result<f64, Error> {
-    let vessel = Vessel::new(
-        PaperStenosis::new(6.0, 0.18, 0.5)?,
-        SqrtAreaWall::thin_shell(0.06, 5.02e6, 0.5, 0.18, 0.0)?,
-        PowerLawProfile::from_gamma(9.0)?,
-        Fluid::new(1.055, 0.04)?,
-    )?;
-    let mut solver = SolverBuilder::new(ExtendedModel::new(vessel))
+    let mut solver = SolverBuilder::new(ExtendedModel::new(stenosis()?))
         .elements(elements)
         .degree(degree)
-        .quadrature_points(
-            std::env::var("NQ")
-                .ok()
-                .and_then(|s| s.parse().ok())
-                .unwrap_or(2 * degree + 3),
-        )
         .initial_condition(InitialCondition::UniformFlow(2.29))
         .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
         .outlet(BoundaryCondition::pressure(0.0))
@@ -61,10 +57,70 @@ fn ns_per_dof_stage(elements: usize, degree: usize) -> Result<f64, Error> {
     Ok(median(samples))
 }
 
+fn stenosis() -> Result<common::PaperVessel, Error> {
+    Vessel::new(
+        PaperStenosis::new(6.0, 0.18, 0.5)?,
+        SqrtAreaWall::thin_shell(0.06, 5.02e6, 0.5, 0.18, 0.0)?,
+        PowerLawProfile::from_gamma(9.0)?,
+        Fluid::new(1.055, 0.04)?,
+    )
+}
+
+/// The paper's code settings: P1, N = 100, 12 Gauss points, dt = 1e-5, 100 001 steps.
+fn paper_settings_ms() -> Result<(f64, f64), Error> {
+    let mut s = SolverBuilder::new(ExtendedModel::new(stenosis()?))
+        .elements(100)
+        .degree(1)
+        .quadrature_points(12)
+        .fixed_time_step(1e-5)
+        .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
+        .outlet(BoundaryCondition::pressure(0.0))
+        .build()?;
+    let start = Instant::now();
+    s.advance_steps(100_001)?;
+    Ok((
+        start.elapsed().as_secs_f64() * 1e3,
+        s.evaluate(0.0)?.pressure,
+    ))
+}
+
+/// Time-marching to the steady state at the example's default resolution.
+fn march_ms() -> Result<(f64, f64), Error> {
+    let mut s = SolverBuilder::new(ExtendedModel::new(stenosis()?))
+        .elements(100)
+        .degree(5)
+        .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
+        .outlet(BoundaryCondition::pressure(0.0))
+        .build()?;
+    let report = s.run_to_steady(SteadyCriterion {
+        tolerance: 1e-6,
+        max_time: 20.0,
+    })?;
+    Ok((report.wall.as_secs_f64() * 1e3, s.evaluate(0.0)?.pressure))
+}
+
+fn peak_rss_kib() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let quick = std::env::args().any(|a| a == "--quick");
     println!("ns_per_dof_stage={:.2}", ns_per_dof_stage(1000, 2)?);
     for k in 1..=4 {
         println!("ns_per_dof_stage_k{k}={:.2}", ns_per_dof_stage(1000, k)?);
+    }
+    if !quick {
+        let (ms, p0) = paper_settings_ms()?;
+        println!("paper_settings_ms={ms:.0}");
+        println!("paper_settings_p0={p0:.4}");
+        let (ms, p0) = march_ms()?;
+        println!("march_ms={ms:.0}");
+        println!("march_p0={p0:.4}");
+    }
+    if let Some(kib) = peak_rss_kib() {
+        println!("peak_rss_kib={kib}");
     }
     Ok(())
 }

@@ -1,0 +1,83 @@
+//! Issue 4, point 1: after set-up, the DG right-hand side and the SSP-RK3
+//! step do no heap allocation (counted by a global allocator).
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use bloodflow1d::prelude::*;
+use bloodflow1d::time::SemiDiscretization;
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn count<R>(f: impl FnOnce() -> R) -> (R, usize) {
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let r = f();
+    (r, ALLOCATIONS.load(Ordering::SeqCst) - before)
+}
+
+#[test]
+fn rhs_and_time_step_do_not_allocate() {
+    for degree in [1, 3] {
+        let q0 = std::f64::consts::PI * 0.18f64.powi(2) * 22.5;
+        let mut s = SolverBuilder::new(ExtendedModel::new(common::cases::stenosis(0.5, 9.0)))
+            .elements(50)
+            .degree(degree)
+            .inlet(BoundaryCondition::flow(Waveform::function(
+                move |t: f64| q0 * (1.0 + 0.5 * (2.0 * std::f64::consts::PI * t / 0.01).sin()),
+            )))
+            .outlet(BoundaryCondition::pressure(0.0))
+            .build()
+            .unwrap();
+        s.step().unwrap(); // warm-up
+        let ((), steps) = count(|| {
+            for _ in 0..20 {
+                s.step().unwrap();
+            }
+        });
+        assert_eq!(
+            steps, 0,
+            "SSP-RK3 steps allocated {steps} times (k = {degree})"
+        );
+        let u = {
+            let mut u = vec![0.0; s.operator().len()];
+            u[..s.coefficients().len()].copy_from_slice(s.coefficients());
+            u
+        };
+        let mut du = vec![0.0; u.len()];
+        let t = s.time();
+        let op = s.operator_mut();
+        let ((), rhs) = count(|| {
+            for _ in 0..20 {
+                op.rhs(t, &u, &mut du).unwrap();
+            }
+        });
+        assert_eq!(
+            rhs, 0,
+            "the right-hand side allocated {rhs} times (k = {degree})"
+        );
+    }
+    // the counter itself works
+    let (v, n) = count(|| vec![1u8; 10]);
+    assert!(n >= 1 && v.len() == 10);
+}
