@@ -6,7 +6,11 @@
 //! ```text
 //! cargo run --release --example paper_stenosis -- [--case 23|40|50 | --severity S]
 //!     [--model classical|extended|established|both|all] [--gamma G] [--nu NU]
-//!     [--elements N] [--degree K] [--tolerance TOL] [--out DIR] [--quick]
+//!     [--elements N] [--degree K] [--method newton|march] [--tolerance TOL]
+//!     [--out DIR] [--quick]
+//!
+//! The steady state is found by Newton's method (`SteadySolver`, default) or
+//! by explicit time marching from rest (`--method march`, the paper's way).
 //! ```
 //!
 //! Writes `DIR/<model>_<case>.csv` (z,A,Q,U,p at 601 points, CGS),
@@ -159,11 +163,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     let mut summary = String::from(
-        "model,case,gamma,elements,degree,steps,wall_seconds,residual,p0,max_U,z_max_U\n",
+        "model,case,gamma,elements,degree,method,steps,wall_seconds,residual,p0,max_U,z_max_U\n",
     );
     println!(
-        "{:<12} {:>6} {:>5} {:>4} {:>2} {:>9} {:>8} {:>10} {:>12} {:>9} {:>7}",
-        "model", "case", "gamma", "N", "k", "steps", "wall[s]", "residual", "p(0)", "max U", "at z"
+        "{:<12} {:>6} {:>5} {:>4} {:>2} {:>6} {:>9} {:>8} {:>10} {:>12} {:>9} {:>7}",
+        "model",
+        "case",
+        "gamma",
+        "N",
+        "k",
+        "method",
+        "steps",
+        "wall[s]",
+        "residual",
+        "p(0)",
+        "max U",
+        "at z"
     );
     for r in &done {
         write_samples_csv(
@@ -177,12 +192,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .expect("samples");
         let p0 = r.samples[0].pressure;
         summary += &format!(
-            "{},{},{},{},{},{},{:.3},{:e},{:e},{:e},{:e}\n",
+            "{},{},{},{},{},{},{},{:.4},{:e},{:e},{:e},{:e}\n",
             r.model,
             r.case,
             o.gamma,
             o.elements,
             o.degree,
+            o.method.name(),
             r.steps,
             r.wall,
             r.residual,
@@ -191,12 +207,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             max.z
         );
         println!(
-            "{:<12} {:>6} {:>5} {:>4} {:>2} {:>9} {:>8.2} {:>10.2e} {:>12.4} {:>9.4} {:>7.3}",
+            "{:<12} {:>6} {:>5} {:>4} {:>2} {:>6} {:>9} {:>8.3} {:>10.2e} {:>12.4} {:>9.4} {:>7.3}",
             r.model,
             r.case,
             o.gamma,
             o.elements,
             o.degree,
+            o.method.name(),
             r.steps,
             r.wall,
             r.residual,

@@ -11,6 +11,9 @@
 //!   100 001 SSP-RK3 steps).
 //! * `march_ms`: time-marching the 50 % extended case to its steady state
 //!   (residual 1e-6 per second) at the example's default resolution (N = 100, P5).
+//! * `newton_ms`: the Newton steady solve (`SteadySolver`) of the same case
+//!   from rest to the same residual (fastest of 5 solves), and `speedup` =
+//!   `march_ms / newton_ms`.
 //! * `peak_rss_kib`: peak resident set size of this process (Linux).
 //!
 //! `cargo run --release --example perf_report -- --quick` skips the two long runs.
@@ -99,6 +102,32 @@ fn march_ms() -> Result<(f64, f64), Error> {
     Ok((report.wall.as_secs_f64() * 1e3, s.evaluate(0.0)?.pressure))
 }
 
+/// The Newton steady solve of the same case, from rest, to the same residual.
+fn newton_ms() -> Result<(f64, f64, usize), Error> {
+    let mut s = SolverBuilder::new(ExtendedModel::new(stenosis()?))
+        .elements(100)
+        .degree(5)
+        .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
+        .outlet(BoundaryCondition::pressure(0.0))
+        .build()?;
+    let mut best = f64::INFINITY;
+    let mut iterations = 0;
+    // median-free: the minimum of 5 solves from the same start
+    for _ in 0..5 {
+        let mut fresh = SolverBuilder::new(ExtendedModel::new(stenosis()?))
+            .elements(100)
+            .degree(5)
+            .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
+            .outlet(BoundaryCondition::pressure(0.0))
+            .build()?;
+        let r = SteadySolver::with_tolerance(1e-6)?.solve(&mut fresh)?;
+        best = best.min(r.wall.as_secs_f64() * 1e3);
+        iterations = r.iterations;
+        s = fresh;
+    }
+    Ok((best, s.evaluate(0.0)?.pressure, iterations))
+}
+
 fn peak_rss_kib() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
@@ -115,9 +144,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let (ms, p0) = paper_settings_ms()?;
         println!("paper_settings_ms={ms:.0}");
         println!("paper_settings_p0={p0:.4}");
-        let (ms, p0) = march_ms()?;
-        println!("march_ms={ms:.0}");
+        let (newton, p0n, its) = newton_ms()?;
+        println!("newton_ms={newton:.1}");
+        println!("newton_iterations={its}");
+        println!("newton_p0={p0n:.4}");
+        let (march, p0) = march_ms()?;
+        println!("march_ms={march:.0}");
         println!("march_p0={p0:.4}");
+        println!("speedup={:.0}", march / newton);
     }
     if let Some(kib) = peak_rss_kib() {
         println!("peak_rss_kib={kib}");

@@ -23,6 +23,7 @@ use crate::law::{BalanceLaw, State};
 use crate::mesh::Mesh;
 use crate::source::{ElementData, SourceDiscretization};
 use crate::time::SemiDiscretization;
+use nalgebra::Matrix2;
 
 /// Which end of the domain.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -278,6 +279,163 @@ where
             }
         }
         Ok(())
+    }
+
+    /// The Jacobian ∂L/∂u of the semi-discrete operator at (t, u), as
+    /// (row, column, value) triplets over the DG coefficients (bookkeeping
+    /// slots excluded). Volume terms use the law's analytic flux and source
+    /// Jacobians (the pointwise source discretisation), interfaces the
+    /// numerical flux's Jacobian and the derivative of the jump term (the
+    /// variation of N(ū) by central differences); the boundary fluxes are
+    /// differentiated by central differences in the interior trace.
+    pub fn jacobian(&mut self, t: T, u: &[T]) -> Result<Vec<(usize, usize, T)>, NumericsError> {
+        let m = self.element.modes();
+        let nq = self.element.points();
+        let ne = self.mesh.elements();
+        let idx = |e: usize, j: usize, v: usize| (e * m + j) * 2 + v;
+        let coef = |e: usize, j: usize| State::new(u[(e * m + j) * 2], u[(e * m + j) * 2 + 1]);
+        let sign = |j: usize| {
+            if j.is_multiple_of(2) {
+                T::one()
+            } else {
+                -T::one()
+            }
+        };
+        let mut out = Vec::with_capacity(ne * (3 * m * m * 4));
+        let push_block = |out: &mut Vec<(usize, usize, T)>,
+                          e: usize,
+                          j: usize,
+                          f: usize,
+                          l: usize,
+                          b: &Matrix2<T>| {
+            for v in 0..2 {
+                for w in 0..2 {
+                    if b[(v, w)] != T::zero() {
+                        out.push((idx(e, j, v), idx(f, l, w), b[(v, w)]));
+                    }
+                }
+            }
+        };
+        let trace = |e: usize, right: bool| {
+            let mut s = State::zeros();
+            for j in 0..m {
+                if right {
+                    s += coef(e, j);
+                } else {
+                    s += coef(e, j) * sign(j);
+                }
+            }
+            s
+        };
+        let half = T::of(0.5);
+        let row_scale = |e: usize, j: usize| T::of_usize(2 * j + 1) * half * self.inv_half_width[e];
+        // volume and source
+        for e in 0..ne {
+            let jac = self.inv_half_width[e];
+            let h2 = self.half_width[e];
+            let mut blocks = vec![Matrix2::<T>::zeros(); m * m];
+            for q in 0..nq {
+                let pt = &self.points_quad[e * nq + q];
+                let mut v = State::zeros();
+                let mut dv = State::zeros();
+                for j in 0..m {
+                    v += coef(e, j) * self.element.phi[q * m + j];
+                    dv += coef(e, j) * self.element.dphi[q * m + j];
+                }
+                dv *= jac;
+                if !self.law.is_admissible(&v, pt) {
+                    return Err(self.inadmissible(t, self.z_quad[e * nq + q], &v));
+                }
+                let jf = self.law.flux_jacobian(&v, pt);
+                let (ju, jdu) = self.law.source_jacobian(&v, &dv, pt);
+                for j in 0..m {
+                    let wd = self.element.w_dphi[q * m + j];
+                    let wp = self.element.w_phi[q * m + j] * h2;
+                    for l in 0..m {
+                        let phi = self.element.phi[q * m + l];
+                        let dphi = self.element.dphi[q * m + l] * jac;
+                        blocks[j * m + l] += jf * (wd * phi) + ju * (wp * phi) + jdu * (wp * dphi);
+                    }
+                }
+            }
+            for j in 0..m {
+                for l in 0..m {
+                    let b = blocks[j * m + l] * row_scale(e, j);
+                    push_block(&mut out, e, j, e, l, &b);
+                }
+            }
+        }
+        // interior interfaces
+        let gradients = self.law.source_uses_gradient();
+        for i in 1..ne {
+            let (ul, ur) = (trace(i - 1, true), trace(i, false));
+            let pt = &self.points_node[i];
+            let (dl, dr) = self.flux.flux_jacobian(&self.law, &ul, &ur, pt);
+            // the jump term G = ½ N(ū) (u_R - u_L): ∂G/∂u_L = -½N + D,
+            // ∂G/∂u_R = ½N + D, D = ½ (∂N/∂ū · ½) (u_R - u_L) (N by differences)
+            let (gl, gr) = if gradients {
+                let mean = (ul + ur) * half;
+                let jump = ur - ul;
+                let n = self.law.source_gradient_matrix(&mean, pt) * half;
+                let mut dmat = Matrix2::<T>::zeros();
+                for c in 0..2 {
+                    let h = T::of(1e-7) * mean[c].abs().max(T::of(1e-7) * mean[0].abs());
+                    let (mut up, mut dn) = (mean, mean);
+                    up[c] += h;
+                    dn[c] -= h;
+                    let dn_dc = (self.law.source_gradient_matrix(&up, pt)
+                        - self.law.source_gradient_matrix(&dn, pt))
+                        / (h + h);
+                    let col = dn_dc * jump * (half * half);
+                    dmat[(0, c)] = col[0];
+                    dmat[(1, c)] = col[1];
+                }
+                (dmat - n, dmat + n)
+            } else {
+                (Matrix2::zeros(), Matrix2::zeros())
+            };
+            // element i-1 (right end, φ_j(1) = 1): -(F* - G)
+            // element i (left end, φ_j(-1) = (-1)^j): +(F* + G) (-1)^j
+            for j in 0..m {
+                for l in 0..m {
+                    let s_left = row_scale(i - 1, j);
+                    push_block(&mut out, i - 1, j, i - 1, l, &((gl - dl) * s_left));
+                    push_block(&mut out, i - 1, j, i, l, &((gr - dr) * (s_left * sign(l))));
+                    let s_right = row_scale(i, j) * sign(j);
+                    push_block(&mut out, i, j, i - 1, l, &((dl + gl) * s_right));
+                    push_block(&mut out, i, j, i, l, &((dr + gr) * (s_right * sign(l))));
+                }
+            }
+        }
+        // boundaries: central differences in the interior trace
+        for (side, e) in [(Side::Left, 0), (Side::Right, ne - 1)] {
+            let (ub, pt, bc) = match side {
+                Side::Left => (trace(0, false), &self.points_node[0], &self.left),
+                Side::Right => (trace(ne - 1, true), &self.points_node[ne], &self.right),
+            };
+            let mut db = Matrix2::<T>::zeros();
+            for c in 0..2 {
+                let h = T::of(1e-7) * ub[c].abs().max(T::of(1e-7) * ub[0].abs());
+                let (mut up, mut dn) = (ub, ub);
+                up[c] += h;
+                dn[c] -= h;
+                let fp = bc.boundary_flux(&self.law, &self.flux, side, t, &up, pt)?.0;
+                let fm = bc.boundary_flux(&self.law, &self.flux, side, t, &dn, pt)?.0;
+                let d = (fp - fm) / (h + h);
+                db[(0, c)] = d[0];
+                db[(1, c)] = d[1];
+            }
+            for j in 0..m {
+                for l in 0..m {
+                    let b = match side {
+                        Side::Left => db * (row_scale(e, j) * sign(j) * sign(l)),
+                        Side::Right => -db * row_scale(e, j),
+                    };
+                    push_block(&mut out, e, j, e, l, &b);
+                }
+            }
+        }
+        Ok(out)
     }
 
     fn inadmissible(&self, t: T, z: T, u: &State<T>) -> NumericsError {

@@ -155,6 +155,18 @@ pub enum Error {
         /// Requested tolerance.
         tolerance: f64,
     },
+    /// The Newton steady-state solver did not converge.
+    #[error(
+        "Newton steady solve did not converge: residual {residual:e} after {iterations} iterations (tolerance {tolerance:e})"
+    )]
+    SteadyNewtonNotConverged {
+        /// Iterations taken.
+        iterations: usize,
+        /// Residual reached.
+        residual: f64,
+        /// Requested tolerance.
+        tolerance: f64,
+    },
     /// The radial-momentum reconstruction did not converge.
     #[error(
         "radial momentum reconstruction at z = {z} did not converge: residual {residual:e} after {iterations} Newton iterations"

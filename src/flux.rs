@@ -6,6 +6,7 @@
 
 use crate::Real;
 use crate::law::{BalanceLaw, State};
+use nalgebra::Matrix2;
 
 /// A numerical flux for a two-component balance law.
 pub trait NumericalFlux<T: Real> {
@@ -21,6 +22,37 @@ pub trait NumericalFlux<T: Real> {
         right: &State<T>,
         p: &L::Point,
     ) -> (State<T>, T);
+
+    /// (∂F*/∂u_L, ∂F*/∂u_R) for Newton's method. The default uses central
+    /// differences; [`LocalLaxFriedrichs`] overrides it analytically.
+    fn flux_jacobian<L: BalanceLaw<T>>(
+        &self,
+        law: &L,
+        left: &State<T>,
+        right: &State<T>,
+        p: &L::Point,
+    ) -> (Matrix2<T>, Matrix2<T>) {
+        let mut jl = Matrix2::zeros();
+        let mut jr = Matrix2::zeros();
+        for c in 0..2 {
+            for (side, j) in [(0, &mut jl), (1, &mut jr)] {
+                let base = if side == 0 { left } else { right };
+                let h = T::of(1e-7) * base[c].abs().max(T::of(1e-7) * base[0].abs());
+                let (mut lp, mut rp, mut lm, mut rm) = (*left, *right, *left, *right);
+                if side == 0 {
+                    lp[c] += h;
+                    lm[c] -= h;
+                } else {
+                    rp[c] += h;
+                    rm[c] -= h;
+                }
+                let d = (self.flux(law, &lp, &rp, p).0 - self.flux(law, &lm, &rm, p).0) / (h + h);
+                j[(0, c)] = d[0];
+                j[(1, c)] = d[1];
+            }
+        }
+        (jl, jr)
+    }
 }
 
 /// Local Lax–Friedrichs (Rusanov) flux, the paper's choice:
@@ -59,6 +91,45 @@ impl<T: Real> NumericalFlux<T> for LocalLaxFriedrichs {
         let s = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
         let half = T::of(0.5);
         ((fl + fr) * half - (right - left) * (half * s), s)
+    }
+
+    /// ½ (J(u_L) + s I) - ½ (u_R - u_L) ∇_L s and ½ (J(u_R) - s I) -
+    /// ½ (u_R - u_L) ∇_R s, where ∇ s is the gradient of the eigenvalue that
+    /// attains the maximum (by central differences of the eigenvalues).
+    fn flux_jacobian<L: BalanceLaw<T>>(
+        &self,
+        law: &L,
+        left: &State<T>,
+        right: &State<T>,
+        p: &L::Point,
+    ) -> (Matrix2<T>, Matrix2<T>) {
+        let el = law.eigenvalues(left, p);
+        let er = law.eigenvalues(right, p);
+        let candidates = [(0, 0, el[0]), (0, 1, el[1]), (1, 0, er[0]), (1, 1, er[1])];
+        let (side, which, lam) =
+            candidates.into_iter().fold(
+                candidates[0],
+                |m, c| if c.2.abs() > m.2.abs() { c } else { m },
+            );
+        let s = lam.abs();
+        let half = T::of(0.5);
+        let id = Matrix2::identity() * s;
+        let mut jl = (law.flux_jacobian(left, p) + id) * half;
+        let mut jr = (law.flux_jacobian(right, p) - id) * half;
+        let base = if side == 0 { left } else { right };
+        let jump = right - left;
+        for c in 0..2 {
+            let h = T::of(1e-7) * base[c].abs().max(T::of(1e-7) * base[0].abs());
+            let (mut up, mut dn) = (*base, *base);
+            up[c] += h;
+            dn[c] -= h;
+            let ds = (law.eigenvalues(&up, p)[which].abs() - law.eigenvalues(&dn, p)[which].abs())
+                / (h + h);
+            let target = if side == 0 { &mut jl } else { &mut jr };
+            target[(0, c)] -= half * jump[0] * ds;
+            target[(1, c)] -= half * jump[1] * ds;
+        }
+        (jl, jr)
     }
 }
 

@@ -47,6 +47,30 @@ pub trait BalanceLaw<T: Real> {
         Matrix2::zeros()
     }
 
+    /// (∂S/∂u, ∂S/∂(∂z u)) for Newton's method. The default differentiates
+    /// [`BalanceLaw::source`] by central differences in u and returns
+    /// [`BalanceLaw::source_gradient_matrix`] for the gradient part; laws
+    /// should override it with the analytic derivative.
+    fn source_jacobian(
+        &self,
+        u: &State<T>,
+        du: &State<T>,
+        p: &Self::Point,
+    ) -> (Matrix2<T>, Matrix2<T>) {
+        let mut ju = Matrix2::zeros();
+        for c in 0..2 {
+            let h = T::of(1e-7) * u[c].abs().max(T::of(1e-7) * u[0].abs());
+            let mut up = *u;
+            let mut dn = *u;
+            up[c] += h;
+            dn[c] -= h;
+            let d = (self.source(&up, du, p) - self.source(&dn, du, p)) / (h + h);
+            ju[(0, c)] = d[0];
+            ju[(1, c)] = d[1];
+        }
+        (ju, self.source_gradient_matrix(u, p))
+    }
+
     /// Eigenvalues of the flux Jacobian, ascending: [λ-, λ+].
     fn eigenvalues(&self, u: &State<T>, p: &Self::Point) -> [T; 2];
 

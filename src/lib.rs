@@ -18,6 +18,7 @@ pub mod radial;
 mod scalar;
 pub mod solver;
 pub mod source;
+pub mod steady;
 pub mod time;
 pub mod vessel;
 pub mod wall;
@@ -40,6 +41,7 @@ pub mod prelude {
     pub use crate::solver::{
         InitialCondition, Sample, Solver, SolverBuilder, SteadyCriterion, SteadyReport,
     };
+    pub use crate::steady::{NewtonReport, SteadySolver};
     pub use crate::time::{ClassicalRk4, ForwardEuler, SspRk2, SspRk3};
     pub use crate::vessel::Vessel;
     pub use crate::wall::{SqrtAreaWall, WallLaw};

@@ -291,6 +291,23 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T>
         )
     }
 
+    fn source_jacobian(
+        &self,
+        u: &State<T>,
+        _du: &State<T>,
+        p: &Self::Point,
+    ) -> (Matrix2<T>, Matrix2<T>) {
+        let (area, q) = (u[0], u[1]);
+        let w = &self.vessel.wall;
+        let ds_da = self.friction * q / (area * area)
+            + w.geometric_source_derivative(area, &p.wall) * self.inv_density;
+        let ds_dq = -self.friction / area;
+        (
+            Matrix2::new(T::zero(), T::zero(), ds_da, ds_dq),
+            Matrix2::zeros(),
+        )
+    }
+
     #[inline]
     fn eigenvalues(&self, u: &State<T>, p: &Self::Point) -> [T; 2] {
         common::eigenvalues(&self.vessel.wall, self.inv_density, self.alpha, u, &p.wall)
@@ -332,6 +349,32 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T>
                 &p.wall,
             ) + p.alpha_correction_derivative * q * vel
                 - viscous_pressure,
+        )
+    }
+
+    fn source_jacobian(
+        &self,
+        u: &State<T>,
+        du: &State<T>,
+        p: &Self::Point,
+    ) -> (Matrix2<T>, Matrix2<T>) {
+        let (area, q) = (u[0], u[1]);
+        let w = &self.vessel.wall;
+        let vel = q / area;
+        let k = self.shear_viscosity;
+        // classical part
+        let mut ds_da = self.friction * q / (area * area)
+            + w.geometric_source_derivative(area, &p.wall) * self.inv_density;
+        let mut ds_dq = -self.friction / area;
+        // (Q^2/A) dα_c/dz
+        ds_da -= p.alpha_correction_derivative * vel * vel;
+        ds_dq += T::of(2.0) * p.alpha_correction_derivative * vel;
+        // -s ν [(Q_z - (Q/A) A_z) ∂z ln R0 + Q ∂z^2 ln R0]
+        ds_da -= k * (q * du[0] / (area * area)) * p.dln_radius;
+        ds_dq -= k * (-du[0] / area * p.dln_radius + p.d2ln_radius);
+        (
+            Matrix2::new(T::zero(), T::zero(), ds_da, ds_dq),
+            self.source_gradient_matrix(u, p),
         )
     }
 

@@ -546,6 +546,30 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>> S
         &mut self.operator
     }
 
+    /// The full state vector (coefficients followed by the boundary-flux
+    /// bookkeeping slots).
+    pub fn state_vector(&self) -> &[T] {
+        &self.u
+    }
+
+    /// Replaces the coefficients (the bookkeeping slots are kept); checks
+    /// that the new state is admissible everywhere.
+    pub fn set_state_vector(&mut self, u: &[T]) -> Result<(), Error> {
+        if u.len() != self.u.len() {
+            return Err(ParameterError::new(
+                "u.len()",
+                u.len() as f64,
+                "the solver's state length",
+            )
+            .into());
+        }
+        let mut du = vec![T::zero(); u.len()];
+        self.operator.rhs(self.t, u, &mut du)?;
+        let n = self.operator.coefficients();
+        self.u[..n].copy_from_slice(&u[..n]);
+        Ok(())
+    }
+
     /// DG coefficients, `[(e * (k+1) + j) * 2 + v]` (v = 0: A, v = 1: Q).
     pub fn coefficients(&self) -> &[T] {
         &self.u[..self.operator.coefficients()]

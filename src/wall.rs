@@ -54,6 +54,12 @@ pub trait WallLaw<T: Real> {
     /// Geometric source S_geo(A) = ∂I/∂z|_A - A ∂p1/∂z|_A.
     fn geometric_source(&self, area: T, point: &Self::Point) -> T;
 
+    /// dS_geo/dA (for Newton's method); central differences by default.
+    fn geometric_source_derivative(&self, area: T, point: &Self::Point) -> T {
+        let h = T::of(1e-7) * area;
+        (self.geometric_source(area + h, point) - self.geometric_source(area - h, point)) / (h + h)
+    }
+
     /// (I(A), A ∂p1/∂A) together; override to share work.
     #[inline]
     fn flux_potential_and_area_stiffness(&self, area: T, point: &Self::Point) -> (T, T) {
@@ -252,6 +258,11 @@ impl<T: Real> WallLaw<T> for SqrtAreaWall<T> {
     #[inline]
     fn flux_potential(&self, area: T, p: &SqrtAreaPoint<T>) -> T {
         p.stiffness * area.sqrt() * area * T::of(1.0 / 3.0)
+    }
+
+    fn geometric_source_derivative(&self, area: T, p: &SqrtAreaPoint<T>) -> T {
+        p.stiffness * p.sqrt_reference_area_derivative
+            - p.stiffness_derivative * (area.sqrt() - p.sqrt_reference_area)
     }
 
     #[inline]

@@ -110,7 +110,8 @@ fn reference(gamma: f64, extended: bool) -> Reference {
     }
 }
 
-fn compare<M: Model<f64>>(model: M, gamma: f64, extended: bool) {
+fn compare<M: Model<f64> + Clone>(model: M, gamma: f64, extended: bool) {
+    let newton_model = model.clone();
     let mut solver = SolverBuilder::new(model)
         .elements(100)
         .degree(5)
@@ -144,6 +145,34 @@ fn compare<M: Model<f64>>(model: M, gamma: f64, extended: bool) {
     );
     assert!(eu <= 1e-4, "velocity error {eu:e}");
     assert!(ep <= 1e-3, "pressure error {ep:e} of p(0) - p(L)");
+
+    // The Newton steady solver from the paper's initial state (rest), same
+    // resolution, same reference.
+    let mut newton = SolverBuilder::new(newton_model)
+        .elements(100)
+        .degree(5)
+        .inlet(BoundaryCondition::poiseuille_peak_velocity(PEAK_VELOCITY))
+        .outlet(BoundaryCondition::pressure(0.0))
+        .build()
+        .unwrap();
+    let nr = SteadySolver::with_tolerance(1e-8)
+        .unwrap()
+        .solve(&mut newton)
+        .unwrap();
+    let (mut nu_err, mut np_err) = (0.0f64, 0.0f64);
+    for i in (0..r.z.len()).step_by(200) {
+        let s = newton.evaluate(r.z[i]).unwrap();
+        nu_err = nu_err.max((s.velocity - r.velocity[i]).abs() / r.velocity[i]);
+        np_err = np_err.max((s.pressure - r.pressure[i]).abs() / dp);
+    }
+    eprintln!(
+        "  Newton: {} iterations, {:.1} ms, residual {:.1e}; max rel err U {nu_err:.2e}, p/dp {np_err:.2e}",
+        nr.iterations,
+        nr.wall.as_secs_f64() * 1e3,
+        nr.residual
+    );
+    assert!(nu_err <= 1e-4, "Newton velocity error {nu_err:e}");
+    assert!(np_err <= 1e-3, "Newton pressure error {np_err:e}");
 }
 
 #[test]

@@ -80,6 +80,24 @@ impl Model<f64> for Established {
     }
 }
 
+/// How the steady state is computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Newton's method with pseudo-transient continuation ([`SteadySolver`]).
+    Newton,
+    /// Explicit time marching until the residual is below the tolerance.
+    March,
+}
+
+impl Method {
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Newton => "newton",
+            Method::March => "march",
+        }
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct Options {
     pub cases: Vec<(String, f64)>,
@@ -89,6 +107,7 @@ pub struct Options {
     pub elements: usize,
     pub degree: usize,
     pub tolerance: f64,
+    pub method: Method,
     pub out: PathBuf,
 }
 
@@ -96,7 +115,7 @@ pub fn usage() -> ! {
     eprintln!(
         "usage: {} [--case 23|40|50 | --severity S] \
          [--model classical|extended|established|both|all] [--gamma G] [--nu NU] \
-         [--elements N] [--degree K] [--tolerance TOL] [--out DIR] [--quick]",
+         [--elements N] [--degree K] [--method newton|march] [--tolerance TOL] [--out DIR] [--quick]",
         std::env::args().next().unwrap_or_default()
     );
     std::process::exit(2)
@@ -112,7 +131,8 @@ pub fn parse(default_cases: &[&str], default_model: &str, default_out: &str) -> 
         nu: 0.04,
         elements: 100,
         degree: 5,
-        tolerance: 1e-6,
+        tolerance: f64::NAN,
+        method: Method::Newton,
         out: PathBuf::from(default_out),
     };
     let mut quick = false;
@@ -140,6 +160,16 @@ pub fn parse(default_cases: &[&str], default_model: &str, default_out: &str) -> 
             "--elements" => o.elements = num(args.next(), "elements") as usize,
             "--degree" => o.degree = num(args.next(), "degree") as usize,
             "--tolerance" => o.tolerance = num(args.next(), "tolerance"),
+            "--method" => {
+                o.method = match args.next().as_deref() {
+                    Some("newton") => Method::Newton,
+                    Some("march") => Method::March,
+                    _ => {
+                        eprintln!("--method must be newton or march");
+                        usage()
+                    }
+                }
+            }
             "--out" => o.out = PathBuf::from(args.next().unwrap_or_else(|| usage())),
             "--quick" => quick = true,
             "--help" | "-h" => usage(),
@@ -161,12 +191,23 @@ pub fn parse(default_cases: &[&str], default_model: &str, default_out: &str) -> 
         "classical" | "extended" | "established" => vec![model],
         _ => usage(),
     };
+    if o.tolerance.is_nan() {
+        // residual (relative change per second) at which a run counts as steady
+        o.tolerance = match o.method {
+            Method::Newton => 1e-8,
+            Method::March => 1e-6,
+        };
+    }
     if quick {
         // A smoke test of the whole pipeline (CI), not a converged answer.
         o.elements = 20;
         o.degree = 2;
-        o.tolerance = 1e-3;
-        eprintln!("--quick: coarse mesh and loose tolerance; results are NOT converged");
+        if o.method == Method::March {
+            o.tolerance = 1e-3;
+        }
+        eprintln!(
+            "--quick: coarse mesh (and for marching a loose tolerance); results are NOT converged"
+        );
     }
     o
 }
@@ -218,14 +259,34 @@ fn solve<M: Model<f64>, V: SteadyVisitor>(
         .inlet(BoundaryCondition::poiseuille_peak_velocity(PEAK_VELOCITY))
         .outlet(BoundaryCondition::pressure(0.0))
         .build()?;
-    let mut progress = ProgressPrinter::new(format!("{name} {case}%"), Duration::from_secs(5));
-    let report = solver.run_to_steady_with(
-        SteadyCriterion {
-            tolerance: o.tolerance,
-            max_time: 20.0,
-        },
-        &mut progress,
-    )?;
+    let report = match o.method {
+        Method::March => {
+            let mut progress =
+                ProgressPrinter::new(format!("{name} {case}%"), Duration::from_secs(5));
+            solver.run_to_steady_with(
+                SteadyCriterion {
+                    tolerance: o.tolerance,
+                    max_time: 20.0,
+                },
+                &mut progress,
+            )?
+        }
+        Method::Newton => {
+            let r = SteadySolver::with_tolerance(o.tolerance)?.solve(&mut solver)?;
+            eprintln!(
+                "[{name} {case}%] Newton: {} iterations, residual {:.2e}, {:.1} ms",
+                r.iterations,
+                r.residual,
+                r.wall.as_secs_f64() * 1e3
+            );
+            SteadyReport {
+                t: solver.time(),
+                steps: r.iterations,
+                residual: r.residual,
+                wall: r.wall,
+            }
+        }
+    };
     visitor.visit(&mut solver, &report)
 }
 
