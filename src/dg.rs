@@ -287,7 +287,9 @@ where
     /// Jacobians (the pointwise source discretisation), interfaces the
     /// numerical flux's Jacobian and the derivative of the jump term (the
     /// variation of N(ū) by central differences); the boundary fluxes are
-    /// differentiated by central differences in the interior trace.
+    /// differentiated by central differences in the interior trace. The
+    /// triplets (duplicates are to be summed) always come in the same order
+    /// with the same indices, so a sparsity pattern can be reused.
     pub fn jacobian(&mut self, t: T, u: &[T]) -> Result<Vec<(usize, usize, T)>, NumericsError> {
         let m = self.element.modes();
         let nq = self.element.points();
@@ -308,11 +310,11 @@ where
                           f: usize,
                           l: usize,
                           b: &Matrix2<T>| {
+            // every entry, zeros included: the pattern (and the order of
+            // the triplets) is then the same at every call
             for v in 0..2 {
                 for w in 0..2 {
-                    if b[(v, w)] != T::zero() {
-                        out.push((idx(e, j, v), idx(f, l, w), b[(v, w)]));
-                    }
+                    out.push((idx(e, j, v), idx(f, l, w), b[(v, w)]));
                 }
             }
         };

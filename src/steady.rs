@@ -22,7 +22,7 @@ use std::time::{Duration, Instant};
 use faer::Mat;
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
-use faer::sparse::{SparseColMat, Triplet};
+use faer::sparse::{Pair, SparseColMat, SymbolicSparseColMat};
 
 use crate::Real;
 use crate::error::{Error, check};
@@ -122,7 +122,13 @@ impl SteadySolver {
         let k = solver.degree();
         let h = solver.mesh().min_width().as_f64();
         let mut dtau = self.initial_cfl * h / ((2 * k + 1) as f64 * speed.as_f64());
-        let mut symbolic: Option<SymbolicLu<usize>> = None;
+        // sparsity pattern, value order and symbolic LU: computed once
+        let mut pattern: Option<(
+            SymbolicSparseColMat<usize>,
+            faer::sparse::Argsort<usize>,
+            SymbolicLu<usize>,
+        )> = None;
+        let mut values: Vec<f64> = Vec::new();
         let mut iterations = 0;
         while res > self.tolerance {
             if iterations == self.max_iterations || !res.is_finite() {
@@ -133,27 +139,27 @@ impl SteadySolver {
                 });
             }
             let jac = solver.operator_mut().jacobian(t, &u)?;
+            if pattern.is_none() {
+                let pairs: Vec<Pair<usize, usize>> = jac
+                    .iter()
+                    .map(|&(i, j, _)| Pair { row: i, col: j })
+                    .chain((0..n).map(|i| Pair { row: i, col: i }))
+                    .collect();
+                let (sym, order) = SymbolicSparseColMat::try_new_from_indices(n, n, &pairs)
+                    .map_err(|e| Error::Configuration(format!("Jacobian pattern: {e:?}")))?;
+                let lu = SymbolicLu::try_new(sym.as_ref())
+                    .map_err(|e| Error::Configuration(format!("symbolic LU: {e:?}")))?;
+                pattern = Some((sym, order, lu));
+            }
+            let (sym, order, symbolic_lu) = pattern.as_ref().expect("pattern set above");
             let mut accepted = false;
             for _ in 0..30 {
-                let mut triplets: Vec<Triplet<usize, usize, f64>> = jac
-                    .iter()
-                    .map(|&(i, j, v)| Triplet::new(i, j, -v.as_f64()))
-                    .collect();
-                for i in 0..n {
-                    triplets.push(Triplet::new(i, i, 1.0 / dtau));
-                }
-                let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets)
+                values.clear();
+                values.extend(jac.iter().map(|&(_, _, v)| -v.as_f64()));
+                values.extend(std::iter::repeat_n(1.0 / dtau, n));
+                let a = SparseColMat::<usize, f64>::new_from_argsort(sym.clone(), order, &values)
                     .map_err(|e| Error::Configuration(format!("Jacobian assembly: {e:?}")))?;
-                let sym = match &symbolic {
-                    Some(s) => s.clone(),
-                    None => {
-                        let s = SymbolicLu::try_new(a.symbolic())
-                            .map_err(|e| Error::Configuration(format!("symbolic LU: {e:?}")))?;
-                        symbolic = Some(s.clone());
-                        s
-                    }
-                };
-                let lu = Lu::try_new_with_symbolic(sym, a.as_ref())
+                let lu = Lu::try_new_with_symbolic(symbolic_lu.clone(), a.as_ref())
                     .map_err(|e| Error::Configuration(format!("sparse LU: {e:?}")))?;
                 let rhs = Mat::<f64>::from_fn(n, 1, |i, _| r[i].as_f64());
                 let delta = lu.solve(&rhs);
