@@ -87,14 +87,21 @@ fn paper_settings_ms() -> Result<(f64, f64), Error> {
     ))
 }
 
-/// Time-marching to the steady state at the example's default resolution.
-fn march_ms() -> Result<(f64, f64), Error> {
-    let mut s = SolverBuilder::new(ExtendedModel::new(stenosis()?))
+type Extended = ExtendedModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
+
+/// The 50 % extended case at the example's default resolution, at rest.
+fn default_resolution() -> Result<Solver<f64, Extended>, Error> {
+    SolverBuilder::new(ExtendedModel::new(stenosis()?))
         .elements(100)
         .degree(5)
         .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
         .outlet(BoundaryCondition::pressure(0.0))
-        .build()?;
+        .build()
+}
+
+/// Time-marching to the steady state at the example's default resolution.
+fn march_ms() -> Result<(f64, f64), Error> {
+    let mut s = default_resolution()?;
     let report = s.run_to_steady(SteadyCriterion {
         tolerance: 1e-6,
         max_time: 20.0,
@@ -102,30 +109,18 @@ fn march_ms() -> Result<(f64, f64), Error> {
     Ok((report.wall.as_secs_f64() * 1e3, s.evaluate(0.0)?.pressure))
 }
 
-/// The Newton steady solve of the same case, from rest, to the same residual.
+/// The Newton steady solve of the same case, from rest, to the same
+/// residual: the fastest of 5 solves.
 fn newton_ms() -> Result<(f64, f64, usize), Error> {
-    let mut s = SolverBuilder::new(ExtendedModel::new(stenosis()?))
-        .elements(100)
-        .degree(5)
-        .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
-        .outlet(BoundaryCondition::pressure(0.0))
-        .build()?;
     let mut best = f64::INFINITY;
-    let mut iterations = 0;
-    // median-free: the minimum of 5 solves from the same start
+    let mut result = (0.0, 0);
     for _ in 0..5 {
-        let mut fresh = SolverBuilder::new(ExtendedModel::new(stenosis()?))
-            .elements(100)
-            .degree(5)
-            .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
-            .outlet(BoundaryCondition::pressure(0.0))
-            .build()?;
-        let r = SteadySolver::with_tolerance(1e-6)?.solve(&mut fresh)?;
+        let mut s = default_resolution()?;
+        let r = SteadySolver::with_tolerance(1e-6)?.solve(&mut s)?;
         best = best.min(r.wall.as_secs_f64() * 1e3);
-        iterations = r.iterations;
-        s = fresh;
+        result = (s.evaluate(0.0)?.pressure, r.iterations);
     }
-    Ok((best, s.evaluate(0.0)?.pressure, iterations))
+    Ok((best, result.0, result.1))
 }
 
 fn peak_rss_kib() -> Option<u64> {

@@ -181,6 +181,22 @@ mod common {
         )
     }
 
+    /// (∂S/∂A, ∂S/∂Q) of the source shared by both models.
+    #[inline(always)]
+    pub fn source_derivatives<T: Real, W: WallLaw<T>>(
+        wall: &W,
+        inv_rho: T,
+        friction: T,
+        area: T,
+        q: T,
+        p: &W::Point,
+    ) -> (T, T) {
+        (
+            friction * q / (area * area) + wall.geometric_source_derivative(area, p) * inv_rho,
+            -friction / area,
+        )
+    }
+
     /// The source shared by both models, -K_R Q/A + S_geo/ρ.
     #[inline(always)]
     pub fn source<T: Real, W: WallLaw<T>>(
@@ -298,10 +314,14 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T>
         p: &Self::Point,
     ) -> (Matrix2<T>, Matrix2<T>) {
         let (area, q) = (u[0], u[1]);
-        let w = &self.vessel.wall;
-        let ds_da = self.friction * q / (area * area)
-            + w.geometric_source_derivative(area, &p.wall) * self.inv_density;
-        let ds_dq = -self.friction / area;
+        let (ds_da, ds_dq) = common::source_derivatives(
+            &self.vessel.wall,
+            self.inv_density,
+            self.friction,
+            area,
+            q,
+            &p.wall,
+        );
         (
             Matrix2::new(T::zero(), T::zero(), ds_da, ds_dq),
             Matrix2::zeros(),
@@ -359,13 +379,16 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T>
         p: &Self::Point,
     ) -> (Matrix2<T>, Matrix2<T>) {
         let (area, q) = (u[0], u[1]);
-        let w = &self.vessel.wall;
         let vel = q / area;
         let k = self.shear_viscosity;
-        // classical part
-        let mut ds_da = self.friction * q / (area * area)
-            + w.geometric_source_derivative(area, &p.wall) * self.inv_density;
-        let mut ds_dq = -self.friction / area;
+        let (mut ds_da, mut ds_dq) = common::source_derivatives(
+            &self.vessel.wall,
+            self.inv_density,
+            self.friction,
+            area,
+            q,
+            &p.wall,
+        );
         // (Q^2/A) dα_c/dz
         ds_da -= p.alpha_correction_derivative * vel * vel;
         ds_dq += T::of(2.0) * p.alpha_correction_derivative * vel;
