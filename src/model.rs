@@ -422,33 +422,6 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T>
         let a = self.alpha + p.alpha_correction;
         common::flux_and_eigenvalues(&self.vessel.wall, self.inv_density, a, u, &p.wall)
     }
-
-    #[inline]
-    fn flux_and_source(
-        &self,
-        u: &State<T>,
-        du: &State<T>,
-        p: &Self::Point,
-    ) -> (State<T>, State<T>) {
-        let (area, q) = (u[0], u[1]);
-        let vel = q / area;
-        let w = &self.vessel.wall;
-        let a = self.alpha + p.alpha_correction;
-        let viscous_pressure =
-            self.shear_viscosity * ((du[1] - vel * du[0]) * p.dln_radius + q * p.d2ln_radius);
-        (
-            State::new(
-                q,
-                a * q * vel + w.flux_potential(area, &p.wall) * self.inv_density,
-            ),
-            State::new(
-                T::zero(),
-                common::source(w, self.inv_density, self.friction, area, vel, &p.wall)
-                    + p.alpha_correction_derivative * q * vel
-                    - viscous_pressure,
-            ),
-        )
-    }
 }
 
 macro_rules! impl_model_physics {
