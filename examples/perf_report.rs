@@ -5,7 +5,12 @@
 //! * `ns_per_dof_stage`: wall time of one right-hand-side evaluation (one
 //!   RK stage) of the extended model on the paper's 50 % stenosis, divided by
 //!   the number of degrees of freedom N (k+1) 2, for k = 2, N = 1000; median of
-//!   repeated runs. Also printed per k for k = 1..4 (`ns_per_dof_stage_k1`, ...).
+//!   repeated runs, with the default quadrature (max(k + 2, ⌈3k/2⌉) Gauss
+//!   points) and the instruction set detected at run time. Also printed per k
+//!   for k = 1..4 (`ns_per_dof_stage_k1`, ...), for the baseline instruction
+//!   set in the same process (`ns_per_dof_stage_baseline_k1`, ...; the
+//!   results are bitwise the same), and with the former default of 2k + 3
+//!   points (`ns_per_dof_stage_2k3_k1`, ...).
 //! * `paper_settings_ms`: the 50 % extended case at the settings of the
 //!   paper's published code (P1, N = 100, 12 Gauss points, fixed dt = 1e-5,
 //!   100 001 SSP-RK3 steps).
@@ -22,6 +27,7 @@ mod common;
 
 use std::time::Instant;
 
+use bloodflow1d::dg::InstructionSet;
 use bloodflow1d::prelude::*;
 use bloodflow1d::time::SemiDiscretization;
 
@@ -30,15 +36,40 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// How to set up the kernel timing.
+#[derive(Clone, Copy)]
+struct Kernel {
+    degree: usize,
+    quadrature_points: Option<usize>,
+    instruction_set: InstructionSet,
+}
+
+impl Kernel {
+    fn default(degree: usize) -> Self {
+        Self {
+            degree,
+            quadrature_points: None,
+            instruction_set: InstructionSet::Detect,
+        }
+    }
+}
+
 /// Median wall time of one RHS evaluation per degree of freedom, in ns.
-fn ns_per_dof_stage(elements: usize, degree: usize) -> Result<f64, Error> {
-    let mut solver = SolverBuilder::new(ExtendedModel::new(stenosis()?))
+fn ns_per_dof_stage(elements: usize, kernel: Kernel) -> Result<f64, Error> {
+    let builder = SolverBuilder::new(ExtendedModel::new(stenosis()?))
         .elements(elements)
-        .degree(degree)
+        .degree(kernel.degree)
         .initial_condition(InitialCondition::UniformFlow(2.29))
         .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
-        .outlet(BoundaryCondition::pressure(0.0))
-        .build()?;
+        .outlet(BoundaryCondition::pressure(0.0));
+    let builder = match kernel.quadrature_points {
+        Some(n) => builder.quadrature_points(n),
+        None => builder,
+    };
+    let mut solver = builder.build()?;
+    solver
+        .operator_mut()
+        .set_instruction_set(kernel.instruction_set);
     solver.advance_steps(10)?;
     let dofs = solver.degrees_of_freedom();
     let u = solver.coefficients().to_vec();
@@ -131,9 +162,29 @@ fn peak_rss_kib() -> Option<u64> {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let quick = std::env::args().any(|a| a == "--quick");
-    println!("ns_per_dof_stage={:.2}", ns_per_dof_stage(1000, 2)?);
+    println!(
+        "ns_per_dof_stage={:.2}",
+        ns_per_dof_stage(1000, Kernel::default(2))?
+    );
     for k in 1..=4 {
-        println!("ns_per_dof_stage_k{k}={:.2}", ns_per_dof_stage(1000, k)?);
+        let fast = ns_per_dof_stage(1000, Kernel::default(k))?;
+        let baseline = ns_per_dof_stage(
+            1000,
+            Kernel {
+                instruction_set: InstructionSet::Baseline,
+                ..Kernel::default(k)
+            },
+        )?;
+        let over = ns_per_dof_stage(
+            1000,
+            Kernel {
+                quadrature_points: Some(2 * k + 3),
+                ..Kernel::default(k)
+            },
+        )?;
+        println!("ns_per_dof_stage_k{k}={fast:.2}");
+        println!("ns_per_dof_stage_baseline_k{k}={baseline:.2}");
+        println!("ns_per_dof_stage_2k3_k{k}={over:.2}");
     }
     if !quick {
         let (ms, p0) = paper_settings_ms()?;

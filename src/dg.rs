@@ -21,7 +21,7 @@ use crate::error::NumericsError;
 use crate::flux::NumericalFlux;
 use crate::law::{BalanceLaw, State};
 use crate::mesh::Mesh;
-use crate::source::{ElementData, SourceDiscretization};
+use crate::source::{QuadratureData, SourceDiscretization};
 use crate::time::SemiDiscretization;
 use nalgebra::Matrix2;
 
@@ -49,6 +49,39 @@ pub trait BoundaryFlux<T: Real, L: BalanceLaw<T>> {
     ) -> Result<(State<T>, T), NumericsError>;
 }
 
+/// The largest entry of `x` (NaN entries ignored, zero for an empty slice),
+/// with independent lanes so that the compiler vectorises the scan.
+#[inline(always)]
+fn lane_max<T: Real>(x: &[T]) -> T {
+    const LANES: usize = 8;
+    let mut acc = [T::zero(); LANES];
+    let chunks = x.chunks_exact(LANES);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for l in 0..LANES {
+            acc[l] = acc[l].max(c[l]);
+        }
+    }
+    acc.iter().chain(rest).fold(T::zero(), |m, &v| m.max(v))
+}
+
+/// Which instructions the right-hand side may use.
+///
+/// The kernel is written once; with [`InstructionSet::Detect`] (the
+/// default) it is compiled a second time for x86-64-v3 (AVX2) and that
+/// version runs when the processor supports it. Both versions perform the
+/// same IEEE operations in the same order (no fused multiply-adds), so the
+/// results are bitwise identical; [`InstructionSet::Baseline`] exists to
+/// show that and to time the difference.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InstructionSet {
+    /// The widest vector instructions the processor offers.
+    #[default]
+    Detect,
+    /// The compilation target's baseline (SSE2 on x86-64).
+    Baseline,
+}
+
 /// Number of trailing bookkeeping slots (∫ F*(0) dt and ∫ F*(L) dt).
 pub const BOUNDARY_SLOTS: usize = 4;
 
@@ -71,11 +104,14 @@ pub struct DgOperator<T: Real, L: BalanceLaw<T>, F, S, B> {
     /// 2/h and h/2 per element.
     inv_half_width: Vec<T>,
     half_width: Vec<T>,
-    // scratch, sized at construction
+    // scratch, sized at construction; the per-point arrays cover every
+    // quadrature point of the mesh, [e * nq + q]
     left_trace: Vec<State<T>>,
     right_trace: Vec<State<T>>,
     interface_flux: Vec<State<T>>,
     interface_jump: Vec<State<T>>,
+    interface_speed: Vec<T>,
+    instruction_set: InstructionSet,
     states: Vec<State<T>>,
     gradients: Vec<State<T>>,
     fluxes: Vec<State<T>>,
@@ -133,13 +169,26 @@ where
             right_trace: vec![State::zeros(); ne],
             interface_flux: vec![State::zeros(); ne + 1],
             interface_jump: vec![State::zeros(); ne + 1],
-            states: vec![State::zeros(); nq],
-            gradients: vec![State::zeros(); nq],
-            fluxes: vec![State::zeros(); nq],
-            sources: vec![State::zeros(); nq],
+            interface_speed: vec![T::zero(); ne + 1],
+            instruction_set: InstructionSet::Detect,
+            states: vec![State::zeros(); ne * nq],
+            gradients: vec![State::zeros(); ne * nq],
+            fluxes: vec![State::zeros(); ne * nq],
+            sources: vec![State::zeros(); ne * nq],
             mesh,
             element,
         }
+    }
+
+    /// Chooses the instruction set of the right-hand side (results do not
+    /// depend on it).
+    pub fn set_instruction_set(&mut self, set: InstructionSet) {
+        self.instruction_set = set;
+    }
+
+    /// The instruction set in use.
+    pub fn instruction_set(&self) -> InstructionSet {
+        self.instruction_set
     }
 
     /// The balance law.
@@ -185,7 +234,108 @@ where
         (v, d * self.inv_half_width[e])
     }
 
-    /// Volume, source and lifting terms of every element for MD = k + 1 modes.
+    /// The right-hand side for MD = k + 1 modes: traces, interface fluxes
+    /// (in one batch), jump terms, then the element terms.
+    #[inline(always)]
+    fn rhs_modes<const MD: usize>(
+        &mut self,
+        t: T,
+        u: &[T],
+        du: &mut [T],
+    ) -> Result<T, NumericsError> {
+        let ne = self.mesh.elements();
+        let coefficients = &u[..ne * MD * 2];
+        for (e, ue) in coefficients.chunks_exact(MD * 2).enumerate() {
+            let mut r = State::zeros();
+            let mut l = State::zeros();
+            for j in 0..MD {
+                let c = State::new(ue[2 * j], ue[2 * j + 1]);
+                r += c;
+                if j % 2 == 0 {
+                    l += c;
+                } else {
+                    l -= c;
+                }
+            }
+            self.left_trace[e] = l;
+            self.right_trace[e] = r;
+        }
+        let nodes = self.mesh.nodes();
+        // left traces sit at nodes 0..ne, right traces at nodes 1..=ne
+        if let Some(i) = self
+            .law
+            .first_inadmissible(&self.left_trace, &self.points_node[..ne])
+        {
+            return Err(self.inadmissible(t, nodes[i], &self.left_trace[i]));
+        }
+        if let Some(i) = self
+            .law
+            .first_inadmissible(&self.right_trace, &self.points_node[1..])
+        {
+            return Err(self.inadmissible(t, nodes[i + 1], &self.right_trace[i]));
+        }
+
+        let (f0, s0) = self.left.boundary_flux(
+            &self.law,
+            &self.flux,
+            Side::Left,
+            t,
+            &self.left_trace[0],
+            &self.points_node[0],
+        )?;
+        let (fl, sl) = self.right.boundary_flux(
+            &self.law,
+            &self.flux,
+            Side::Right,
+            t,
+            &self.right_trace[ne - 1],
+            &self.points_node[ne],
+        )?;
+        (self.interface_flux[0], self.interface_speed[0]) = (f0, s0);
+        (self.interface_flux[ne], self.interface_speed[ne]) = (fl, sl);
+        self.flux.flux_batch(
+            &self.law,
+            &self.right_trace[..ne - 1],
+            &self.left_trace[1..],
+            &self.points_node[1..ne],
+            &mut self.interface_flux[1..ne],
+            &mut self.interface_speed[1..ne],
+        );
+        let max_speed = lane_max(&self.interface_speed);
+
+        // A gradient-dependent source N(u) ∂z u also sees the jumps of u_h:
+        // the interface delta N(ū) [u] is shared equally by the two
+        // neighbours (central path of the non-conservative product).
+        let gradients = self.law.source_uses_gradient();
+        if gradients {
+            let half = T::of(0.5);
+            self.interface_jump[0] = State::zeros();
+            self.interface_jump[ne] = State::zeros();
+            let left = &self.right_trace[..ne - 1];
+            let right = &self.left_trace[1..ne];
+            let points = &self.points_node[1..ne];
+            let jumps = &mut self.interface_jump[1..ne];
+            for (((g, ul), ur), p) in jumps.iter_mut().zip(left).zip(right).zip(points) {
+                let mean = (ul + ur) * half;
+                let n = self.law.source_gradient_matrix(&mean, p);
+                *g = n * (ur - ul) * half;
+            }
+        }
+
+        self.volume_terms::<MD>(t, u, du, gradients)?;
+        let tail = self.coefficients();
+        du[tail] = self.interface_flux[0][0];
+        du[tail + 1] = self.interface_flux[0][1];
+        du[tail + 2] = self.interface_flux[ne][0];
+        du[tail + 3] = self.interface_flux[ne][1];
+        Ok(max_speed)
+    }
+
+    /// Volume, source and lifting terms of every element for MD = k + 1 modes,
+    /// in three passes over the mesh: the solution (and its gradient) at
+    /// every quadrature point, the physics at all points in one batch, then
+    /// the projection onto the test functions and the lifting of the
+    /// interface fluxes.
     #[inline(always)]
     fn volume_terms<const MD: usize>(
         &mut self,
@@ -197,65 +347,67 @@ where
         let nq = self.element.points();
         let ne = self.mesh.elements();
         let e_ref = &self.element;
+        let (phi, dphi) = (&e_ref.phi[..nq * MD], &e_ref.dphi[..nq * MD]);
+        let elements = u[..ne * MD * 2]
+            .chunks_exact(MD * 2)
+            .zip(self.states.chunks_exact_mut(nq))
+            .zip(self.gradients.chunks_exact_mut(nq))
+            .zip(&self.inv_half_width);
+        for (((ue, states), grads), &jac) in elements {
+            let mut c = [State::<T>::zeros(); MD];
+            for j in 0..MD {
+                c[j] = State::new(ue[2 * j], ue[2 * j + 1]);
+            }
+            for (s, row) in states.iter_mut().zip(phi.chunks_exact(MD)) {
+                let mut v = State::zeros();
+                for j in 0..MD {
+                    v += c[j] * row[j];
+                }
+                *s = v;
+            }
+            if gradients {
+                for (g, row) in grads.iter_mut().zip(dphi.chunks_exact(MD)) {
+                    let mut d = State::zeros();
+                    for j in 0..MD {
+                        d += c[j] * row[j];
+                    }
+                    *g = d * jac;
+                }
+            }
+        }
+        if let Some(i) = self.law.first_inadmissible(&self.states, &self.points_quad) {
+            return Err(self.inadmissible(t, self.z_quad[i], &self.states[i]));
+        }
+        let data = QuadratureData {
+            t,
+            points_per_element: nq,
+            z: &self.z_quad,
+            states: &self.states,
+            gradients: &self.gradients,
+            points: &self.points_quad,
+        };
+        self.source
+            .terms(&self.law, &data, &mut self.fluxes, &mut self.sources);
+
         let half = T::of(0.5);
         let mut scale = [T::zero(); MD];
         for (j, s) in scale.iter_mut().enumerate() {
             *s = T::of_usize(2 * j + 1) * half;
         }
+        let (w_dphi, w_phi) = (&e_ref.w_dphi[..nq * MD], &e_ref.w_phi[..nq * MD]);
+        let du = &mut du[..ne * MD * 2];
         for e in 0..ne {
-            let jac = self.inv_half_width[e];
-            let pts = &self.points_quad[e * nq..(e + 1) * nq];
-            let ue = &u[e * MD * 2..(e + 1) * MD * 2];
-            let mut c = [State::<T>::zeros(); MD];
-            for j in 0..MD {
-                c[j] = State::new(ue[2 * j], ue[2 * j + 1]);
-            }
+            let fluxes = &self.fluxes[e * nq..(e + 1) * nq];
+            let sources = &self.sources[e * nq..(e + 1) * nq];
+            let mut acc_f = [State::<T>::zeros(); MD];
+            let mut acc_s = [State::<T>::zeros(); MD];
             for q in 0..nq {
-                let phi = &e_ref.phi[q * MD..(q + 1) * MD];
-                let mut v = State::zeros();
+                let (f, s) = (fluxes[q], sources[q]);
+                let wd = &w_dphi[q * MD..(q + 1) * MD];
+                let wp = &w_phi[q * MD..(q + 1) * MD];
                 for j in 0..MD {
-                    v += c[j] * phi[j];
-                }
-                if !self.law.is_admissible(&v, &pts[q]) {
-                    return Err(NumericsError::InadmissibleState {
-                        t: t.as_f64(),
-                        z: self.z_quad[e * nq + q].as_f64(),
-                        state: [v[0].as_f64(), v[1].as_f64()],
-                    });
-                }
-                self.states[q] = v;
-                if gradients {
-                    let dphi = &e_ref.dphi[q * MD..(q + 1) * MD];
-                    let mut d = State::zeros();
-                    for j in 0..MD {
-                        d += c[j] * dphi[j];
-                    }
-                    self.gradients[q] = d * jac;
-                }
-            }
-            let data = ElementData {
-                t,
-                element: e,
-                z: &self.z_quad[e * nq..(e + 1) * nq],
-                states: &self.states[..nq],
-                gradients: &self.gradients[..nq],
-                points: pts,
-            };
-            self.source.element_terms(
-                &self.law,
-                &data,
-                &mut self.fluxes[..nq],
-                &mut self.sources[..nq],
-            );
-            let h2 = self.half_width[e];
-            let mut acc = [State::<T>::zeros(); MD];
-            for q in 0..nq {
-                let f = self.fluxes[q];
-                let s = self.sources[q] * h2;
-                let wd = &e_ref.w_dphi[q * MD..(q + 1) * MD];
-                let wp = &e_ref.w_phi[q * MD..(q + 1) * MD];
-                for j in 0..MD {
-                    acc[j] += f * wd[j] + s * wp[j];
+                    acc_f[j] += f * wd[j];
+                    acc_s[j] += s * wp[j];
                 }
             }
             let mut fr = self.interface_flux[e + 1];
@@ -266,13 +418,11 @@ where
                 fr -= self.interface_jump[e + 1];
                 fl += self.interface_jump[e];
             }
+            let (h2, jac) = (self.half_width[e], self.inv_half_width[e]);
             let out = &mut du[e * MD * 2..(e + 1) * MD * 2];
             for j in 0..MD {
-                let r = if j % 2 == 0 {
-                    acc[j] - fr + fl
-                } else {
-                    acc[j] - fr - fl
-                };
+                let a = acc_f[j] + acc_s[j] * h2;
+                let r = if j % 2 == 0 { a - fr + fl } else { a - fr - fl };
                 let sc = scale[j] * jac;
                 out[2 * j] = r[0] * sc;
                 out[2 * j + 1] = r[1] * sc;
@@ -462,113 +612,60 @@ where
     }
 
     fn rhs(&mut self, t: T, u: &[T], du: &mut [T]) -> Result<T, NumericsError> {
-        let m = self.element.modes();
-        let ne = self.mesh.elements();
-        let coef = |e: usize, j: usize| State::new(u[(e * m + j) * 2], u[(e * m + j) * 2 + 1]);
+        let arch = match self.instruction_set {
+            InstructionSet::Detect => pulp::Arch::new(),
+            InstructionSet::Baseline => pulp::Arch::Scalar,
+        };
+        arch.dispatch(RhsKernel { op: self, t, u, du })
+    }
+}
 
-        // Traces at both ends of every element.
-        for e in 0..ne {
-            let mut r = State::zeros();
-            let mut l = State::zeros();
-            for j in 0..m {
-                let c = coef(e, j);
-                r += c;
-                if j % 2 == 0 {
-                    l += c;
-                } else {
-                    l -= c;
-                }
-            }
-            self.left_trace[e] = l;
-            self.right_trace[e] = r;
-        }
-        let nodes = self.mesh.nodes();
-        for i in 0..=ne {
-            let bad = if i < ne
-                && !self
-                    .law
-                    .is_admissible(&self.left_trace[i], &self.points_node[i])
-            {
-                Some(self.left_trace[i])
-            } else if i > 0
-                && !self
-                    .law
-                    .is_admissible(&self.right_trace[i - 1], &self.points_node[i])
-            {
-                Some(self.right_trace[i - 1])
-            } else {
-                None
-            };
-            if let Some(b) = bad {
-                return Err(self.inadmissible(t, nodes[i], &b));
-            }
-        }
+/// One right-hand-side evaluation as a unit of work for `pulp`'s runtime
+/// instruction-set dispatch: everything inlined into it is compiled for the
+/// best instruction set the processor offers (AVX2 on x86-64-v3), without a
+/// change in the results (no fused multiply-adds are introduced).
+struct RhsKernel<'a, T: Real, L: BalanceLaw<T>, F, S, B> {
+    op: &'a mut DgOperator<T, L, F, S, B>,
+    t: T,
+    u: &'a [T],
+    du: &'a mut [T],
+}
 
-        // Interface fluxes.
-        let mut max_speed = T::zero();
-        let (f0, s0) = self.left.boundary_flux(
-            &self.law,
-            &self.flux,
-            Side::Left,
-            t,
-            &self.left_trace[0],
-            &self.points_node[0],
-        )?;
-        self.interface_flux[0] = f0;
-        max_speed = max_speed.max(s0);
-        for i in 1..ne {
-            let (f, s) = self.flux.flux(
-                &self.law,
-                &self.right_trace[i - 1],
-                &self.left_trace[i],
-                &self.points_node[i],
-            );
-            self.interface_flux[i] = f;
-            max_speed = max_speed.max(s);
-        }
-        let (fl, sl) = self.right.boundary_flux(
-            &self.law,
-            &self.flux,
-            Side::Right,
-            t,
-            &self.right_trace[ne - 1],
-            &self.points_node[ne],
-        )?;
-        self.interface_flux[ne] = fl;
-        max_speed = max_speed.max(sl);
+impl<T, L, F, S, B> pulp::WithSimd for RhsKernel<'_, T, L, F, S, B>
+where
+    T: Real,
+    L: BalanceLaw<T>,
+    F: NumericalFlux<T>,
+    S: SourceDiscretization<T, L>,
+    B: BoundaryFlux<T, L>,
+{
+    type Output = Result<T, NumericsError>;
+    #[inline(always)]
+    fn with_simd<Simd: pulp::Simd>(self, _simd: Simd) -> Self::Output {
+        self.op.rhs_any_modes(self.t, self.u, self.du)
+    }
+}
 
-        // A gradient-dependent source N(u) ∂z u also sees the jumps of u_h:
-        // the interface delta N(ū) [u] is shared equally by the two
-        // neighbours (central path of the non-conservative product).
-        let gradients = self.law.source_uses_gradient();
-        if gradients {
-            let half = T::of(0.5);
-            self.interface_jump[0] = State::zeros();
-            self.interface_jump[ne] = State::zeros();
-            for i in 1..ne {
-                let (ul, ur) = (self.right_trace[i - 1], self.left_trace[i]);
-                let mean = (ul + ur) * half;
-                let n = self.law.source_gradient_matrix(&mean, &self.points_node[i]);
-                self.interface_jump[i] = n * (ur - ul) * half;
-            }
+impl<T, L, F, S, B> DgOperator<T, L, F, S, B>
+where
+    T: Real,
+    L: BalanceLaw<T>,
+    F: NumericalFlux<T>,
+    S: SourceDiscretization<T, L>,
+    B: BoundaryFlux<T, L>,
+{
+    #[inline(always)]
+    fn rhs_any_modes(&mut self, t: T, u: &[T], du: &mut [T]) -> Result<T, NumericsError> {
+        // The number of modes as a compile-time constant so that the mode
+        // loops unroll.
+        match self.element.modes() {
+            1 => self.rhs_modes::<1>(t, u, du),
+            2 => self.rhs_modes::<2>(t, u, du),
+            3 => self.rhs_modes::<3>(t, u, du),
+            4 => self.rhs_modes::<4>(t, u, du),
+            5 => self.rhs_modes::<5>(t, u, du),
+            6 => self.rhs_modes::<6>(t, u, du),
+            _ => self.rhs_modes::<7>(t, u, du),
         }
-
-        // Volume and source integrals, element by element, with the number of
-        // modes as a compile-time constant so the mode loops unroll.
-        match m {
-            1 => self.volume_terms::<1>(t, u, du, gradients)?,
-            2 => self.volume_terms::<2>(t, u, du, gradients)?,
-            3 => self.volume_terms::<3>(t, u, du, gradients)?,
-            4 => self.volume_terms::<4>(t, u, du, gradients)?,
-            5 => self.volume_terms::<5>(t, u, du, gradients)?,
-            6 => self.volume_terms::<6>(t, u, du, gradients)?,
-            _ => self.volume_terms::<7>(t, u, du, gradients)?,
-        }
-        let tail = self.coefficients();
-        du[tail] = self.interface_flux[0][0];
-        du[tail + 1] = self.interface_flux[0][1];
-        du[tail + 2] = self.interface_flux[ne][0];
-        du[tail + 3] = self.interface_flux[ne][1];
-        Ok(max_speed)
     }
 }

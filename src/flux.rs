@@ -23,6 +23,29 @@ pub trait NumericalFlux<T: Real> {
         p: &L::Point,
     ) -> (State<T>, T);
 
+    /// F* and the largest wave speed at many interfaces at once:
+    /// `flux[i]`, `speed[i]` for the traces `left[i]`, `right[i]` at `p[i]`
+    /// (all slices of one length). The DG operator calls it once per
+    /// right-hand side with every interior interface, so that the per-interface
+    /// arithmetic runs in one loop the compiler can vectorise. The default
+    /// loops over [`NumericalFlux::flux`].
+    #[inline(always)]
+    fn flux_batch<L: BalanceLaw<T>>(
+        &self,
+        law: &L,
+        left: &[State<T>],
+        right: &[State<T>],
+        p: &[L::Point],
+        flux: &mut [State<T>],
+        speed: &mut [T],
+    ) {
+        let n = flux.len();
+        let (left, right, p, speed) = (&left[..n], &right[..n], &p[..n], &mut speed[..n]);
+        for i in 0..n {
+            (flux[i], speed[i]) = self.flux(law, &left[i], &right[i], &p[i]);
+        }
+    }
+
     /// (∂F*/∂u_L, ∂F*/∂u_R) for Newton's method. The default uses central
     /// differences; [`LocalLaxFriedrichs`] overrides it analytically.
     fn flux_jacobian<L: BalanceLaw<T>>(

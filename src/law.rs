@@ -86,6 +86,37 @@ pub trait BalanceLaw<T: Real> {
         (self.flux(u, p), self.source(u, du, p))
     }
 
+    /// Flux and source at many points at once: `flux[i]` and `source[i]`
+    /// for the state `u[i]`, gradient `du[i]` and coefficients `p[i]` (all
+    /// slices of one length). The DG operator calls it once per right-hand
+    /// side with every quadrature point of the mesh, so that the per-point
+    /// arithmetic runs in one loop the compiler can vectorise. The default
+    /// loops over [`BalanceLaw::flux_and_source`].
+    #[inline(always)]
+    fn flux_and_source_batch(
+        &self,
+        u: &[State<T>],
+        du: &[State<T>],
+        p: &[Self::Point],
+        flux: &mut [State<T>],
+        source: &mut [State<T>],
+    ) {
+        let n = u.len();
+        let (du, p, flux, source) = (&du[..n], &p[..n], &mut flux[..n], &mut source[..n]);
+        for i in 0..n {
+            (flux[i], source[i]) = self.flux_and_source(&u[i], &du[i], &p[i]);
+        }
+    }
+
+    /// The index of the first state of `u` that is not admissible at its
+    /// point `p[i]`, if there is one. The default asks
+    /// [`BalanceLaw::is_admissible`] point by point; a law may override it
+    /// with a cheaper test of the whole batch that gives the same answer.
+    #[inline(always)]
+    fn first_inadmissible(&self, u: &[State<T>], p: &[Self::Point]) -> Option<usize> {
+        u.iter().zip(p).position(|(u, p)| !self.is_admissible(u, p))
+    }
+
     /// Flux and eigenvalues together (numerical fluxes need both at every
     /// trace); override to share work.
     #[inline]

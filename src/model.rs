@@ -256,6 +256,32 @@ mod common {
     pub fn admissible<T: Real>(u: &State<T>) -> bool {
         u[0] > T::zero() && u[0].is_finite() && u[1].is_finite()
     }
+
+    /// [`admissible`] over a batch without a branch per point: x * 0 is NaN
+    /// exactly when x is infinite or NaN, a non-positive area adds a NaN,
+    /// and NaN is sticky, so independent lane sums (which the compiler
+    /// vectorises) are all zero exactly when every state is admissible.
+    /// Only then is the first offender looked for point by point.
+    #[inline(always)]
+    pub fn first_inadmissible<T: Real>(u: &[State<T>]) -> Option<usize> {
+        const LANES: usize = 8;
+        let (zero, nan) = (T::zero(), T::nan());
+        let mut acc = [zero; LANES];
+        let chunks = u.chunks_exact(LANES);
+        let rest = chunks.remainder();
+        for chunk in chunks {
+            for l in 0..LANES {
+                let (a, q) = (chunk[l][0], chunk[l][1]);
+                acc[l] += a * zero + q * zero + if a > zero { zero } else { nan };
+            }
+        }
+        let clean = acc.iter().all(|&x| x == zero) && rest.iter().all(admissible);
+        if clean {
+            None
+        } else {
+            u.iter().position(|x| !admissible(x))
+        }
+    }
 }
 
 macro_rules! impl_model_common {
@@ -272,6 +298,11 @@ macro_rules! impl_model_common {
 
         fn is_admissible(&self, u: &State<T>, _p: &Self::Point) -> bool {
             common::admissible(u)
+        }
+
+        #[inline(always)]
+        fn first_inadmissible(&self, u: &[State<T>], _p: &[Self::Point]) -> Option<usize> {
+            common::first_inadmissible(u)
         }
     };
 }

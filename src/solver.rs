@@ -55,6 +55,29 @@ pub enum TimeStep<T> {
 /// Default CFL number (stable for SSP-RK3 with every supported degree).
 pub const DEFAULT_CFL: f64 = 0.5;
 
+/// The default number of Gauss points per element for degree k:
+/// n_q = max(k + 2, ⌈3k/2⌉).
+///
+/// The rule is exact for polynomials of degree 2 n_q - 1 ≥ 3k - 1, the
+/// degree of a quadratic flux times the derivative of a test function
+/// (Q^2/A and the tube law's A^(3/2) are close to quadratic over an element),
+/// and integrates the mass matrix and the source against P^k exactly for
+/// polynomial data. In the manufactured-solution test
+/// (`default_quadrature_matches_over_integration` in tests/manufactured.rs)
+/// its errors agree with those of 2k + 3 points to 5e-5 relative for
+/// k = 1..3 and 1.3e-3 for k = 4, and a step takes about 30 % less time
+/// (docs/performance.md). The paper's code used 12 points for P1.
+///
+/// ```
+/// use bloodflow1d::solver::default_quadrature_points;
+/// assert_eq!(default_quadrature_points(1), 3);
+/// assert_eq!(default_quadrature_points(2), 4);
+/// assert_eq!(default_quadrature_points(5), 8);
+/// ```
+pub fn default_quadrature_points(degree: usize) -> usize {
+    (degree + 2).max((3 * degree).div_ceil(2))
+}
+
 /// Builder for a [`Solver`].
 ///
 /// ```
@@ -136,8 +159,8 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>>
         self
     }
 
-    /// Gauss points per element (default 2k + 3, exact for polynomials of
-    /// degree 4k + 5).
+    /// Gauss points per element (default [`default_quadrature_points`]:
+    /// max(k + 2, ⌈3k/2⌉), exact for polynomials of degree 2 n_q - 1).
     pub fn quadrature_points(mut self, n: usize) -> Self {
         self.quadrature_points = Some(n);
         self
@@ -250,7 +273,9 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>>
             )
             .into());
         }
-        let nq = self.quadrature_points.unwrap_or(2 * self.degree + 3);
+        let nq = self
+            .quadrature_points
+            .unwrap_or_else(|| default_quadrature_points(self.degree));
         if nq < self.degree + 1 || nq > 64 {
             return Err(ParameterError::new(
                 "quadrature_points",

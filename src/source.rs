@@ -1,22 +1,28 @@
 //! Discretisation of the source term inside the DG operator.
 //!
-//! The operator hands each element's quadrature data to a
-//! [`SourceDiscretization`], which returns the source values at the
-//! quadrature points. The default, [`Pointwise`], evaluates the balance
-//! law's S(u, ∂z u) there; alternatives (well-balanced treatments,
-//! stenosis-loss terms, manufactured-solution forcing) replace or wrap it
-//! without touching the models.
+//! The operator hands the quadrature data of the whole mesh (or of any
+//! batch of points) to a [`SourceDiscretization`], which returns the flux
+//! and source values there. The default, [`Pointwise`], evaluates the
+//! balance law's S(u, ∂z u) at each point; alternatives (well-balanced
+//! treatments, stenosis-loss terms, manufactured-solution forcing) replace
+//! or wrap it without touching the models.
+//!
+//! The data come as flat slices over all quadrature points, element after
+//! element (`[e * n_q + q]`), so that the per-point physics runs as one long
+//! loop the compiler can vectorise.
 
 use crate::Real;
 use crate::law::{BalanceLaw, State};
 
-/// Quadrature data of one element.
+/// Quadrature data of a batch of points (the DG operator passes all of its
+/// quadrature points at once, ordered `[e * points_per_element + q]`).
 #[derive(Debug, Clone, Copy)]
-pub struct ElementData<'a, T, P> {
+pub struct QuadratureData<'a, T, P> {
     /// Stage time.
     pub t: T,
-    /// Element index.
-    pub element: usize,
+    /// Quadrature points per element (point i lies in element
+    /// `i / points_per_element`).
+    pub points_per_element: usize,
     /// Quadrature-point coordinates.
     pub z: &'a [T],
     /// Discrete solution at the quadrature points.
@@ -29,22 +35,22 @@ pub struct ElementData<'a, T, P> {
 
 /// How the source integral ∫ S φ_j dz is evaluated.
 pub trait SourceDiscretization<T: Real, L: BalanceLaw<T>> {
-    /// Writes the source at each quadrature point of the element into `out`.
-    fn element_source(&self, law: &L, element: &ElementData<'_, T, L::Point>, out: &mut [State<T>]);
+    /// Writes the source at each quadrature point into `out`.
+    fn sources(&self, law: &L, data: &QuadratureData<'_, T, L::Point>, out: &mut [State<T>]);
 
     /// Writes the physical flux and the source at each quadrature point. The
-    /// default evaluates the flux and calls [`SourceDiscretization::element_source`].
-    fn element_terms(
+    /// default evaluates the flux and calls [`SourceDiscretization::sources`].
+    fn terms(
         &self,
         law: &L,
-        element: &ElementData<'_, T, L::Point>,
+        data: &QuadratureData<'_, T, L::Point>,
         fluxes: &mut [State<T>],
         sources: &mut [State<T>],
     ) {
-        for (q, f) in fluxes.iter_mut().enumerate() {
-            *f = law.flux(&element.states[q], &element.points[q]);
+        for ((f, u), p) in fluxes.iter_mut().zip(data.states).zip(data.points) {
+            *f = law.flux(u, p);
         }
-        self.element_source(law, element, sources);
+        self.sources(law, data, sources);
     }
 }
 
@@ -54,24 +60,21 @@ pub struct Pointwise;
 
 impl<T: Real, L: BalanceLaw<T>> SourceDiscretization<T, L> for Pointwise {
     #[inline]
-    fn element_source(&self, law: &L, e: &ElementData<'_, T, L::Point>, out: &mut [State<T>]) {
-        for (q, o) in out.iter_mut().enumerate() {
-            *o = law.source(&e.states[q], &e.gradients[q], &e.points[q]);
+    fn sources(&self, law: &L, d: &QuadratureData<'_, T, L::Point>, out: &mut [State<T>]) {
+        for (((o, u), du), p) in out.iter_mut().zip(d.states).zip(d.gradients).zip(d.points) {
+            *o = law.source(u, du, p);
         }
     }
 
-    #[inline]
-    fn element_terms(
+    #[inline(always)]
+    fn terms(
         &self,
         law: &L,
-        e: &ElementData<'_, T, L::Point>,
+        d: &QuadratureData<'_, T, L::Point>,
         fluxes: &mut [State<T>],
         sources: &mut [State<T>],
     ) {
-        for q in 0..sources.len() {
-            (fluxes[q], sources[q]) =
-                law.flux_and_source(&e.states[q], &e.gradients[q], &e.points[q]);
-        }
+        law.flux_and_source_batch(d.states, d.gradients, d.points, fluxes, sources);
     }
 }
 
@@ -100,23 +103,23 @@ impl<S, F> Forced<S, F> {
 impl<T: Real, L: BalanceLaw<T>, S: SourceDiscretization<T, L>, F: Fn(T, T) -> State<T>>
     SourceDiscretization<T, L> for Forced<S, F>
 {
-    fn element_source(&self, law: &L, e: &ElementData<'_, T, L::Point>, out: &mut [State<T>]) {
-        self.inner.element_source(law, e, out);
-        for (q, o) in out.iter_mut().enumerate() {
-            *o += (self.forcing)(e.z[q], e.t);
+    fn sources(&self, law: &L, d: &QuadratureData<'_, T, L::Point>, out: &mut [State<T>]) {
+        self.inner.sources(law, d, out);
+        for (o, &z) in out.iter_mut().zip(d.z) {
+            *o += (self.forcing)(z, d.t);
         }
     }
 
-    fn element_terms(
+    fn terms(
         &self,
         law: &L,
-        e: &ElementData<'_, T, L::Point>,
+        d: &QuadratureData<'_, T, L::Point>,
         fluxes: &mut [State<T>],
         sources: &mut [State<T>],
     ) {
-        self.inner.element_terms(law, e, fluxes, sources);
-        for (q, o) in sources.iter_mut().enumerate() {
-            *o += (self.forcing)(e.z[q], e.t);
+        self.inner.terms(law, d, fluxes, sources);
+        for (o, &z) in sources.iter_mut().zip(d.z) {
+            *o += (self.forcing)(z, d.t);
         }
     }
 }

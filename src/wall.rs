@@ -273,12 +273,11 @@ impl<T: Real> WallLaw<T> for SqrtAreaWall<T> {
 
     #[inline]
     fn geometric_source(&self, area: T, p: &SqrtAreaPoint<T>) -> T {
-        let mut s = p.stiffness * area * p.sqrt_reference_area_derivative;
-        if p.stiffness_derivative != T::zero() {
-            s -= p.stiffness_derivative
-                * (T::of(2.0 / 3.0) * area * area.sqrt() - area * p.sqrt_reference_area);
-        }
-        s
+        // no branch on G' = 0: the batch loops over quadrature points stay
+        // vectorisable, and with G' = 0 the second term is exactly zero
+        p.stiffness * area * p.sqrt_reference_area_derivative
+            - p.stiffness_derivative
+                * (T::of(2.0 / 3.0) * area * area.sqrt() - area * p.sqrt_reference_area)
     }
 }
 

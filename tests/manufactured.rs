@@ -58,6 +58,7 @@ fn errors<M: Model<f64>>(
     forcing: fn(f64, f64) -> [f64; 2],
     elements: usize,
     degree: usize,
+    quadrature_points: Option<usize>,
 ) -> [f64; 2] {
     let forced = Forced::new(Pointwise, move |z: f64, t: f64| {
         let [f0, f1] = forcing(z, t);
@@ -73,6 +74,10 @@ fn errors<M: Model<f64>>(
         }))
         .initial_state(|z| exact_state(z, 0.0))
         .source_discretization(forced);
+    let builder = match quadrature_points {
+        Some(n) => builder.quadrature_points(n),
+        None => builder,
+    };
     // The time error must stay below the spatial one: SSP-RK3 for k <= 2,
     // the classical fourth-order scheme for k = 3.
     let builder = if degree >= 3 {
@@ -112,7 +117,7 @@ fn check_order<M: Model<f64>>(
 ) {
     let errs: Vec<[f64; 2]> = meshes
         .iter()
-        .map(|&n| errors(make(), forcing, n, degree))
+        .map(|&n| errors(make(), forcing, n, degree, None))
         .collect();
     for i in 1..meshes.len() {
         let ratio = meshes[i] as f64 / meshes[i - 1] as f64;
@@ -167,9 +172,56 @@ fn extended_model_converges_at_order_k_plus_one() {
 /// The forcing is specific to each model: the wrong one must not converge.
 #[test]
 fn wrong_forcing_does_not_converge() {
-    let e = errors(ExtendedModel::new(vessel()), mms::forcing_classical, 40, 2);
+    let e = errors(
+        ExtendedModel::new(vessel()),
+        mms::forcing_classical,
+        40,
+        2,
+        None,
+    );
     assert!(
         e[1] > 1e-3,
         "extended model with classical forcing: error {e:?}"
     );
+}
+
+/// The default quadrature, max(k + 2, ⌈3k/2⌉) points, is as accurate as
+/// heavy over-integration with 2k + 3 points: on meshes where the error is
+/// well above round-off, the two errors agree to better than 1 %, i.e. the
+/// quadrature error is negligible against the discretisation error.
+#[test]
+fn default_quadrature_matches_over_integration() {
+    for (k, n) in [(1, 40), (2, 40), (3, 16), (4, 8)] {
+        let default = errors(
+            ExtendedModel::new(vessel()),
+            mms::forcing_extended,
+            n,
+            k,
+            None,
+        );
+        let over = errors(
+            ExtendedModel::new(vessel()),
+            mms::forcing_extended,
+            n,
+            k,
+            Some(2 * k + 3),
+        );
+        let points = bloodflow1d::solver::default_quadrature_points(k);
+        for v in 0..2 {
+            let rel = (default[v] / over[v] - 1.0).abs();
+            eprintln!(
+                "k={k} N={n} variable {v}: error {:.4e} with {points} points, {:.4e} with {}, \
+                 relative difference {rel:.1e}",
+                default[v],
+                over[v],
+                2 * k + 3
+            );
+            assert!(
+                rel < 1e-2,
+                "k={k}: default quadrature error {} differs from over-integrated {} by {rel}",
+                default[v],
+                over[v]
+            );
+        }
+    }
 }
