@@ -19,10 +19,13 @@
 
 use std::time::{Duration, Instant};
 
-use faer::Mat;
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::linalg::lu::{
+    LuRef, LuSymbolicParams, NumericLu, SymbolicLu, factorize_symbolic_lu,
+};
 use faer::sparse::{Pair, SparseColMat, SymbolicSparseColMat};
+use faer::{Conj, Mat, Par};
 
 use crate::Real;
 use crate::error::{Error, check};
@@ -129,6 +132,9 @@ impl SteadySolver {
             SymbolicLu<usize>,
         )> = None;
         let mut values: Vec<f64> = Vec::new();
+        let mut numeric = NumericLu::<usize, f64>::new();
+        let mut workspace = MemBuffer::new(faer::dyn_stack::StackReq::EMPTY);
+        let mut delta = Mat::<f64>::zeros(n, 1);
         let mut iterations = 0;
         while res > self.tolerance {
             if iterations == self.max_iterations || !res.is_finite() {
@@ -147,8 +153,21 @@ impl SteadySolver {
                     .collect();
                 let (sym, order) = SymbolicSparseColMat::try_new_from_indices(n, n, &pairs)
                     .map_err(|e| Error::Configuration(format!("Jacobian pattern: {e:?}")))?;
-                let lu = SymbolicLu::try_new(sym.as_ref())
+                // The Jacobian is block tridiagonal with dense blocks of
+                // 2(k+1) rows: a supernodal factorisation works on those
+                // blocks with dense kernels (faer's automatic choice picks
+                // the slower simplicial one at these sizes).
+                let params = LuSymbolicParams {
+                    supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+                    ..Default::default()
+                };
+                let lu = factorize_symbolic_lu(sym.as_ref(), params)
                     .map_err(|e| Error::Configuration(format!("symbolic LU: {e:?}")))?;
+                let scratch = lu
+                    .factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default())
+                    .or(lu.solve_in_place_scratch::<f64>(1, Par::Seq));
+                workspace = MemBuffer::try_new(scratch)
+                    .map_err(|e| Error::Configuration(format!("LU workspace: {e:?}")))?;
                 pattern = Some((sym, order, lu));
             }
             let (sym, order, symbolic_lu) = pattern.as_ref().expect("pattern set above");
@@ -159,10 +178,25 @@ impl SteadySolver {
                 values.extend(std::iter::repeat_n(1.0 / dtau, n));
                 let a = SparseColMat::<usize, f64>::new_from_argsort(sym.clone(), order, &values)
                     .map_err(|e| Error::Configuration(format!("Jacobian assembly: {e:?}")))?;
-                let lu = Lu::try_new_with_symbolic(symbolic_lu.clone(), a.as_ref())
+                let stack = MemStack::new(&mut workspace);
+                symbolic_lu
+                    .factorize_numeric_lu(
+                        &mut numeric,
+                        a.as_ref(),
+                        Par::Seq,
+                        stack,
+                        Default::default(),
+                    )
                     .map_err(|e| Error::Configuration(format!("sparse LU: {e:?}")))?;
-                let rhs = Mat::<f64>::from_fn(n, 1, |i, _| r[i].as_f64());
-                let delta = lu.solve(&rhs);
+                for i in 0..n {
+                    delta[(i, 0)] = r[i].as_f64();
+                }
+                LuRef::new_unchecked(symbolic_lu, &numeric).solve_in_place_with_conj(
+                    Conj::No,
+                    delta.as_mut(),
+                    Par::Seq,
+                    MemStack::new(&mut workspace),
+                );
                 let mut trial = u.clone();
                 for i in 0..n {
                     trial[i] += T::of(delta[(i, 0)]);

@@ -124,4 +124,37 @@ proptest! {
             && degree <= 6 && cfl > 0.0 && cfl <= 1.0;
         prop_assert_eq!(result.is_ok(), valid);
     }
+
+    /// The models' branch-free batch admissibility scan finds exactly the
+    /// first state that the pointwise test rejects, for batches of any
+    /// length with bad entries (zero, negative, infinite or NaN area or
+    /// flow) anywhere.
+    #[test]
+    fn batch_admissibility_matches_pointwise(
+        len in 0usize..40,
+        bad in proptest::collection::vec((0usize..40, 0usize..7), 0..4),
+    ) {
+        let model = ExtendedModel::new(vessel(0.5, 9.0, 1e5, 0.04));
+        let p = model.point(1.0);
+        let mut u: Vec<State<f64>> =
+            (0..len).map(|i| State::new(0.1 + 0.001 * i as f64, 2.0 - 0.1 * i as f64)).collect();
+        for &(i, kind) in &bad {
+            if i < len {
+                match kind {
+                    0 => u[i][0] = 0.0,
+                    1 => u[i][0] = -0.05,
+                    2 => u[i][0] = f64::INFINITY,
+                    3 => u[i][0] = f64::NAN,
+                    4 => u[i][1] = f64::NEG_INFINITY,
+                    5 => u[i][1] = f64::NAN,
+                    _ => u[i][0] = -0.0,
+                }
+            }
+        }
+        let points = vec![p; len];
+        let expected = u.iter().position(|x| !model.is_admissible(x, &p));
+        prop_assert_eq!(model.first_inadmissible(&u, &points), expected);
+        let classical = ClassicalModel::new(vessel(0.5, 9.0, 1e5, 0.04));
+        prop_assert_eq!(classical.first_inadmissible(&u, &points), expected);
+    }
 }

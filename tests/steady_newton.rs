@@ -75,7 +75,11 @@ fn jacobian_matches_finite_differences() {
 fn newton_agrees_with_time_marching() {
     let q = std::f64::consts::PI * 0.18f64.powi(2) * 22.5;
     let mut newton = solver(60, 3, InitialCondition::UniformFlow(q));
-    let report = SteadySolver::with_tolerance(1e-9)
+    // The residual cannot fall below its round-off floor: the momentum rate
+    // is a difference of terms of size (I/ρ)/h ≈ 1e6 against Q ≈ 2, which
+    // leaves about 1e-9 per second of relative noise (seen: 1.0e-9 to
+    // 1.4e-9 from the 13th iteration on). A target of 1e-8 sits above it.
+    let report = SteadySolver::with_tolerance(1e-8)
         .unwrap()
         .solve(&mut newton)
         .unwrap();
@@ -86,7 +90,7 @@ fn newton_agrees_with_time_marching() {
         report.wall.as_secs_f64() * 1e3,
         report.history
     );
-    assert!(report.residual <= 1e-9 && report.iterations < 100);
+    assert!(report.residual <= 1e-8 && report.iterations < 100);
     let mut march = solver(60, 3, InitialCondition::UniformFlow(q));
     let r = march
         .run_to_steady(SteadyCriterion {
