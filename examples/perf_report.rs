@@ -45,7 +45,8 @@ struct Kernel {
 }
 
 impl Kernel {
-    fn default(degree: usize) -> Self {
+    /// Default quadrature and the detected instruction set.
+    fn new(degree: usize) -> Self {
         Self {
             degree,
             quadrature_points: None,
@@ -164,22 +165,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let quick = std::env::args().any(|a| a == "--quick");
     println!(
         "ns_per_dof_stage={:.2}",
-        ns_per_dof_stage(1000, Kernel::default(2))?
+        ns_per_dof_stage(1000, Kernel::new(2))?
     );
     for k in 1..=4 {
-        let fast = ns_per_dof_stage(1000, Kernel::default(k))?;
+        let fast = ns_per_dof_stage(1000, Kernel::new(k))?;
         let baseline = ns_per_dof_stage(
             1000,
             Kernel {
                 instruction_set: InstructionSet::Baseline,
-                ..Kernel::default(k)
+                ..Kernel::new(k)
             },
         )?;
         let over = ns_per_dof_stage(
             1000,
             Kernel {
                 quadrature_points: Some(2 * k + 3),
-                ..Kernel::default(k)
+                ..Kernel::new(k)
             },
         )?;
         println!("ns_per_dof_stage_k{k}={fast:.2}");

@@ -234,6 +234,21 @@ where
         (v, d * self.inv_half_width[e])
     }
 
+    /// Dispatches on the number of modes, a compile-time constant in the
+    /// kernel so that the mode loops unroll.
+    #[inline(always)]
+    fn rhs_any_modes(&mut self, t: T, u: &[T], du: &mut [T]) -> Result<T, NumericsError> {
+        match self.element.modes() {
+            1 => self.rhs_modes::<1>(t, u, du),
+            2 => self.rhs_modes::<2>(t, u, du),
+            3 => self.rhs_modes::<3>(t, u, du),
+            4 => self.rhs_modes::<4>(t, u, du),
+            5 => self.rhs_modes::<5>(t, u, du),
+            6 => self.rhs_modes::<6>(t, u, du),
+            _ => self.rhs_modes::<7>(t, u, du),
+        }
+    }
+
     /// The right-hand side for MD = k + 1 modes: traces, interface fluxes
     /// (in one batch), jump terms, then the element terms.
     #[inline(always)]
@@ -643,29 +658,5 @@ where
     #[inline(always)]
     fn with_simd<Simd: pulp::Simd>(self, _simd: Simd) -> Self::Output {
         self.op.rhs_any_modes(self.t, self.u, self.du)
-    }
-}
-
-impl<T, L, F, S, B> DgOperator<T, L, F, S, B>
-where
-    T: Real,
-    L: BalanceLaw<T>,
-    F: NumericalFlux<T>,
-    S: SourceDiscretization<T, L>,
-    B: BoundaryFlux<T, L>,
-{
-    #[inline(always)]
-    fn rhs_any_modes(&mut self, t: T, u: &[T], du: &mut [T]) -> Result<T, NumericsError> {
-        // The number of modes as a compile-time constant so that the mode
-        // loops unroll.
-        match self.element.modes() {
-            1 => self.rhs_modes::<1>(t, u, du),
-            2 => self.rhs_modes::<2>(t, u, du),
-            3 => self.rhs_modes::<3>(t, u, du),
-            4 => self.rhs_modes::<4>(t, u, du),
-            5 => self.rhs_modes::<5>(t, u, du),
-            6 => self.rhs_modes::<6>(t, u, du),
-            _ => self.rhs_modes::<7>(t, u, du),
-        }
     }
 }

@@ -71,6 +71,16 @@ pub struct NewtonReport {
     pub wall: Duration,
 }
 
+/// What a solve computes once from the Jacobian's sparsity: the symbolic
+/// matrix, the order of the triplet values in it, the symbolic LU and the
+/// workspace of the numeric factorisation and solve.
+struct Pattern {
+    matrix: SymbolicSparseColMat<usize>,
+    order: faer::sparse::Argsort<usize>,
+    lu: SymbolicLu<usize>,
+    workspace: MemBuffer,
+}
+
 fn residual_norm<T: Real>(u: &[T], r: &[T]) -> f64 {
     let mut num = [0.0f64; 2];
     let mut den = [0.0f64; 2];
@@ -126,14 +136,9 @@ impl SteadySolver {
         let h = solver.mesh().min_width().as_f64();
         let mut dtau = self.initial_cfl * h / ((2 * k + 1) as f64 * speed.as_f64());
         // sparsity pattern, value order and symbolic LU: computed once
-        let mut pattern: Option<(
-            SymbolicSparseColMat<usize>,
-            faer::sparse::Argsort<usize>,
-            SymbolicLu<usize>,
-        )> = None;
+        let mut pattern: Option<Pattern> = None;
         let mut values: Vec<f64> = Vec::new();
         let mut numeric = NumericLu::<usize, f64>::new();
-        let mut workspace = MemBuffer::new(faer::dyn_stack::StackReq::EMPTY);
         let mut delta = Mat::<f64>::zeros(n, 1);
         let mut iterations = 0;
         while res > self.tolerance {
@@ -166,11 +171,21 @@ impl SteadySolver {
                 let scratch = lu
                     .factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default())
                     .or(lu.solve_in_place_scratch::<f64>(1, Par::Seq));
-                workspace = MemBuffer::try_new(scratch)
+                let workspace = MemBuffer::try_new(scratch)
                     .map_err(|e| Error::Configuration(format!("LU workspace: {e:?}")))?;
-                pattern = Some((sym, order, lu));
+                pattern = Some(Pattern {
+                    matrix: sym,
+                    order,
+                    lu,
+                    workspace,
+                });
             }
-            let (sym, order, symbolic_lu) = pattern.as_ref().expect("pattern set above");
+            let Pattern {
+                matrix: sym,
+                order,
+                lu: symbolic_lu,
+                workspace,
+            } = pattern.as_mut().expect("pattern set above");
             let mut accepted = false;
             for _ in 0..30 {
                 values.clear();
@@ -178,7 +193,7 @@ impl SteadySolver {
                 values.extend(std::iter::repeat_n(1.0 / dtau, n));
                 let a = SparseColMat::<usize, f64>::new_from_argsort(sym.clone(), order, &values)
                     .map_err(|e| Error::Configuration(format!("Jacobian assembly: {e:?}")))?;
-                let stack = MemStack::new(&mut workspace);
+                let stack = MemStack::new(workspace);
                 symbolic_lu
                     .factorize_numeric_lu(
                         &mut numeric,
@@ -195,7 +210,7 @@ impl SteadySolver {
                     Conj::No,
                     delta.as_mut(),
                     Par::Seq,
-                    MemStack::new(&mut workspace),
+                    MemStack::new(workspace),
                 );
                 let mut trial = u.clone();
                 for i in 0..n {

@@ -77,8 +77,10 @@ fn newton_agrees_with_time_marching() {
     let mut newton = solver(60, 3, InitialCondition::UniformFlow(q));
     // The residual cannot fall below its round-off floor: the momentum rate
     // is a difference of terms of size (I/ρ)/h ≈ 1e6 against Q ≈ 2, which
-    // leaves about 1e-9 per second of relative noise (seen: 1.0e-9 to
-    // 1.4e-9 from the 13th iteration on). A target of 1e-8 sits above it.
+    // leaves about 1e-9 per second of relative noise (seen from the 14th to
+    // the 30th iteration: 1.08e-9 to 1.41e-9 with the default quadrature,
+    // 0.94e-9 to 1.30e-9 with 2k + 3 points, so a 1e-9 target is only met
+    // when an iteration happens to dip below it). 1e-8 sits above the floor.
     let report = SteadySolver::with_tolerance(1e-8)
         .unwrap()
         .solve(&mut newton)
