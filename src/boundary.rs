@@ -16,7 +16,7 @@
 use std::sync::Arc;
 
 use crate::Real;
-use crate::dg::{BoundaryFlux, Side};
+use crate::dg::{BoundaryFlux, BoundaryValue, Side};
 use crate::error::NumericsError;
 use crate::flux::NumericalFlux;
 use crate::law::State;
@@ -71,10 +71,18 @@ pub enum BoundaryCondition<T> {
     /// Pressure p(t) (for the extended model the total p = p1 + p2).
     /// The paper's zero-stress outlet is `Pressure(0.0.into())`.
     Pressure(Waveform<T>),
-    /// Absorbing boundary: the incoming characteristic keeps its value at
-    /// the rest state (A0, 0), so no wave enters; outgoing waves leave
-    /// without reflection (to first order in their amplitude).
+    /// Absorbing boundary: the incoming characteristic keeps the value it
+    /// has at a reference state, so no wave enters; outgoing waves leave
+    /// without reflection (exactly for simple waves at frozen
+    /// coefficients). The reference is the state at this end at t = 0:
+    /// [`SolverBuilder::build`](crate::solver::SolverBuilder::build) replaces
+    /// this variant by [`BoundaryCondition::NonReflectingAbout`] with the
+    /// initial trace, so that a steady mean flow passes through unchanged.
+    /// (Used outside the builder, it takes the rest state (A0, 0).)
     NonReflecting,
+    /// Absorbing boundary about a given reference state (A, Q): the incoming
+    /// characteristic keeps its value at that state.
+    NonReflectingAbout(State<T>),
     /// A given exterior state u_ext(t), imposed weakly through the numerical
     /// flux F*(u_ext, u_i) (for manufactured solutions and nesting).
     ExteriorState(Arc<dyn Fn(T) -> State<T> + Send + Sync>),
@@ -87,6 +95,7 @@ impl<T: core::fmt::Debug> core::fmt::Debug for BoundaryCondition<T> {
             Self::PoiseuillePeakVelocity(w) => write!(f, "PoiseuillePeakVelocity({w:?})"),
             Self::Pressure(w) => write!(f, "Pressure({w:?})"),
             Self::NonReflecting => write!(f, "NonReflecting"),
+            Self::NonReflectingAbout(u) => write!(f, "NonReflectingAbout({:?})", [&u[0], &u[1]]),
             Self::ExteriorState(_) => write!(f, "ExteriorState(..)"),
         }
     }
@@ -104,6 +113,15 @@ impl<T: Real> BoundaryCondition<T> {
     /// Poiseuille inflow of the given peak velocity.
     pub fn poiseuille_peak_velocity(v: impl Into<Waveform<T>>) -> Self {
         Self::PoiseuillePeakVelocity(v.into())
+    }
+    /// Absorbing boundary about the state at this end at t = 0 (see
+    /// [`BoundaryCondition::NonReflecting`]).
+    pub fn non_reflecting() -> Self {
+        Self::NonReflecting
+    }
+    /// Absorbing boundary about the reference state `(area, flow)`.
+    pub fn non_reflecting_about(area: T, flow: T) -> Self {
+        Self::NonReflectingAbout(State::new(area, flow))
     }
     /// Exterior state for weak imposition.
     pub fn exterior_state(f: impl Fn(T) -> State<T> + Send + Sync + 'static) -> Self {
@@ -195,7 +213,8 @@ fn solve_on_curve<T: Real, M: Model<T>>(
     g: impl Fn(&State<T>) -> T,
     slope: impl Fn(&State<T>) -> T,
 ) -> Option<State<T>> {
-    // Converged once a step is below 1e-10 relative; Newton's quadratic
+    // Converged once a step is below 1e-10 relative (or what the scalar
+    // resolves, see `Real::resolvable`); Newton's quadratic
     // convergence makes the one further step exact to rounding, and a
     // stricter test could be defeated by rounding noise in g.
     let mut u = *interior;
@@ -210,7 +229,7 @@ fn solve_on_curve<T: Real, M: Model<T>>(
         if converged {
             return Some(u);
         }
-        converged = step.abs() <= T::of(1e-10) * next;
+        converged = step.abs() <= T::resolvable(1e-10) * next;
     }
     None
 }
@@ -248,13 +267,16 @@ impl<T: Real> BoundaryCondition<T> {
             }
         };
         let state = match self {
-            Self::NonReflecting => {
+            Self::NonReflecting | Self::NonReflectingAbout(_) => {
                 check_subsonic()?;
                 // Outgoing invariant from the interior, incoming invariant of
-                // the rest state (A0, 0): u_b is where the incoming-family
+                // the reference state: u_b is where the incoming-family
                 // curve through u_i meets the outgoing-family curve through
-                // the rest state.
-                let rest = State::new(model.reference_area(p), T::zero());
+                // the reference.
+                let rest = match self {
+                    Self::NonReflectingAbout(r) => *r,
+                    _ => State::new(model.reference_area(p), T::zero()),
+                };
                 let out = 1 - family;
                 solve_on_curve(
                     model,
@@ -326,17 +348,26 @@ impl<T: Real, M: Model<T>> BoundaryFlux<T, M> for BoundaryCondition<T> {
         t: T,
         interior: &State<T>,
         p: &M::Point,
-    ) -> Result<(State<T>, T), NumericsError> {
+    ) -> Result<BoundaryValue<T>, NumericsError> {
         let ub = self.boundary_state(model, side, t, interior, p)?;
         if let Self::ExteriorState(_) = self {
-            return Ok(match side {
+            let (f, speed) = match side {
                 Side::Left => flux.flux(model, &ub, interior, p),
                 Side::Right => flux.flux(model, interior, &ub, p),
+            };
+            return Ok(BoundaryValue {
+                flux: f,
+                exterior: ub,
+                speed,
             });
         }
         let [a, b] = model.eigenvalues(&ub, p);
         let [c, d] = model.eigenvalues(interior, p);
         let speed = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
-        Ok((model.flux(&ub, p), speed))
+        Ok(BoundaryValue {
+            flux: model.flux(&ub, p),
+            exterior: ub,
+            speed,
+        })
     }
 }

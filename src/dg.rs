@@ -34,10 +34,23 @@ pub enum Side {
     Right,
 }
 
+/// What a boundary treatment returns for one end at one stage.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoundaryValue<T> {
+    /// Flux in the +z direction through the end.
+    pub flux: State<T>,
+    /// The exterior (boundary) state u_b the flux was formed with. The
+    /// operator uses it for the jump term of a gradient-dependent source,
+    /// N(u_mean) (u_b - u_i)/2, as at an interior interface.
+    pub exterior: State<T>,
+    /// The largest wave speed |λ| seen there (for the CFL condition).
+    pub speed: T,
+}
+
 /// A boundary treatment: the flux through a domain end.
 pub trait BoundaryFlux<T: Real, L: BalanceLaw<T>> {
-    /// Flux in the +z direction through the boundary on `side` at time t,
-    /// given the interior trace, and the largest wave speed there.
+    /// The flux through the boundary on `side` at time t, given the
+    /// interior trace, with the exterior state and the wave speed.
     fn boundary_flux<F: NumericalFlux<T>>(
         &self,
         law: &L,
@@ -46,7 +59,7 @@ pub trait BoundaryFlux<T: Real, L: BalanceLaw<T>> {
         t: T,
         interior: &State<T>,
         p: &L::Point,
-    ) -> Result<(State<T>, T), NumericsError>;
+    ) -> Result<BoundaryValue<T>, NumericsError>;
 }
 
 /// The largest entry of `x` (NaN entries ignored, zero for an empty slice),
@@ -215,6 +228,27 @@ where
     pub fn boundaries(&self) -> (&B, &B) {
         (&self.left, &self.right)
     }
+    /// The boundary treatments (left, right), mutably.
+    pub fn boundaries_mut(&mut self) -> (&mut B, &mut B) {
+        (&mut self.left, &mut self.right)
+    }
+    /// The traces of the discrete solution `u` at z = 0 and z = L.
+    pub fn end_traces(&self, u: &[T]) -> (State<T>, State<T>) {
+        let m = self.element.modes();
+        let last = self.mesh.elements() - 1;
+        let (mut left, mut right) = (State::zeros(), State::zeros());
+        for j in 0..m {
+            let c0 = State::new(u[2 * j], u[2 * j + 1]);
+            let c1 = State::new(u[(last * m + j) * 2], u[(last * m + j) * 2 + 1]);
+            if j % 2 == 0 {
+                left += c0;
+            } else {
+                left -= c0;
+            }
+            right += c1;
+        }
+        (left, right)
+    }
     /// Number of DG coefficients (without the bookkeeping slots).
     pub fn coefficients(&self) -> usize {
         self.mesh.elements() * self.element.modes() * 2
@@ -290,7 +324,7 @@ where
             return Err(self.inadmissible(t, nodes[i + 1], &self.right_trace[i]));
         }
 
-        let (f0, s0) = self.left.boundary_flux(
+        let left = self.left.boundary_flux(
             &self.law,
             &self.flux,
             Side::Left,
@@ -298,7 +332,7 @@ where
             &self.left_trace[0],
             &self.points_node[0],
         )?;
-        let (fl, sl) = self.right.boundary_flux(
+        let right = self.right.boundary_flux(
             &self.law,
             &self.flux,
             Side::Right,
@@ -306,8 +340,8 @@ where
             &self.right_trace[ne - 1],
             &self.points_node[ne],
         )?;
-        (self.interface_flux[0], self.interface_speed[0]) = (f0, s0);
-        (self.interface_flux[ne], self.interface_speed[ne]) = (fl, sl);
+        (self.interface_flux[0], self.interface_speed[0]) = (left.flux, left.speed);
+        (self.interface_flux[ne], self.interface_speed[ne]) = (right.flux, right.speed);
         self.flux.flux_batch(
             &self.law,
             &self.right_trace[..ne - 1],
@@ -320,12 +354,18 @@ where
 
         // A gradient-dependent source N(u) ∂z u also sees the jumps of u_h:
         // the interface delta N(ū) [u] is shared equally by the two
-        // neighbours (central path of the non-conservative product).
+        // neighbours (central path of the non-conservative product). At the
+        // two ends the exterior state plays the missing neighbour's part.
         let gradients = self.law.source_uses_gradient();
         if gradients {
             let half = T::of(0.5);
-            self.interface_jump[0] = State::zeros();
-            self.interface_jump[ne] = State::zeros();
+            self.interface_jump[0] =
+                self.node_jump(&left.exterior, &self.left_trace[0], &self.points_node[0]);
+            self.interface_jump[ne] = self.node_jump(
+                &self.right_trace[ne - 1],
+                &right.exterior,
+                &self.points_node[ne],
+            );
             let left = &self.right_trace[..ne - 1];
             let right = &self.left_trace[1..ne];
             let points = &self.points_node[1..ne];
@@ -546,7 +586,8 @@ where
                 let n = self.law.source_gradient_matrix(&mean, pt) * half;
                 let mut dmat = Matrix2::<T>::zeros();
                 for c in 0..2 {
-                    let h = T::of(1e-7) * mean[c].abs().max(T::of(1e-7) * mean[0].abs());
+                    let h = T::difference_step()
+                        * mean[c].abs().max(T::difference_step() * mean[0].abs());
                     let (mut up, mut dn) = (mean, mean);
                     up[c] += h;
                     dn[c] -= h;
@@ -574,7 +615,8 @@ where
                 }
             }
         }
-        // boundaries: central differences in the interior trace
+        // boundaries: central differences in the interior trace of the
+        // boundary flux together with the jump term it brings
         for (side, e) in [(Side::Left, 0), (Side::Right, ne - 1)] {
             let (ub, pt, bc) = match side {
                 Side::Left => (trace(0, false), &self.points_node[0], &self.left),
@@ -582,12 +624,12 @@ where
             };
             let mut db = Matrix2::<T>::zeros();
             for c in 0..2 {
-                let h = T::of(1e-7) * ub[c].abs().max(T::of(1e-7) * ub[0].abs());
+                let h = T::difference_step() * ub[c].abs().max(T::difference_step() * ub[0].abs());
                 let (mut up, mut dn) = (ub, ub);
                 up[c] += h;
                 dn[c] -= h;
-                let fp = bc.boundary_flux(&self.law, &self.flux, side, t, &up, pt)?.0;
-                let fm = bc.boundary_flux(&self.law, &self.flux, side, t, &dn, pt)?.0;
+                let fp = self.lifted_boundary_flux(bc, side, t, &up, pt)?;
+                let fm = self.lifted_boundary_flux(bc, side, t, &dn, pt)?;
                 let d = (fp - fm) / (h + h);
                 db[(0, c)] = d[0];
                 db[(1, c)] = d[1];
@@ -603,6 +645,35 @@ where
             }
         }
         Ok(out)
+    }
+
+    /// What the boundary on `side` contributes at the end node, in the form
+    /// the lifting uses: F*(0) + J(0) at z = 0, F*(L) - J(L) at z = L.
+    fn lifted_boundary_flux(
+        &self,
+        bc: &B,
+        side: Side,
+        t: T,
+        interior: &State<T>,
+        p: &L::Point,
+    ) -> Result<State<T>, NumericsError> {
+        let b = bc.boundary_flux(&self.law, &self.flux, side, t, interior, p)?;
+        if !self.law.source_uses_gradient() {
+            return Ok(b.flux);
+        }
+        Ok(match side {
+            Side::Left => b.flux + self.node_jump(&b.exterior, interior, p),
+            Side::Right => b.flux - self.node_jump(interior, &b.exterior, p),
+        })
+    }
+
+    /// The jump term N(ū) (u+ - u-)/2 at a node with the states u- (left
+    /// of it) and u+ (right of it).
+    #[inline]
+    fn node_jump(&self, minus: &State<T>, plus: &State<T>, p: &L::Point) -> State<T> {
+        let half = T::of(0.5);
+        let mean = (minus + plus) * half;
+        self.law.source_gradient_matrix(&mean, p) * (plus - minus) * half
     }
 
     fn inadmissible(&self, t: T, z: T, u: &State<T>) -> NumericsError {

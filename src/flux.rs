@@ -60,7 +60,8 @@ pub trait NumericalFlux<T: Real> {
         for c in 0..2 {
             for (side, j) in [(0, &mut jl), (1, &mut jr)] {
                 let base = if side == 0 { left } else { right };
-                let h = T::of(1e-7) * base[c].abs().max(T::of(1e-7) * base[0].abs());
+                let h =
+                    T::difference_step() * base[c].abs().max(T::difference_step() * base[0].abs());
                 let (mut lp, mut rp, mut lm, mut rm) = (*left, *right, *left, *right);
                 if side == 0 {
                     lp[c] += h;
@@ -142,7 +143,7 @@ impl<T: Real> NumericalFlux<T> for LocalLaxFriedrichs {
         let base = if side == 0 { left } else { right };
         let jump = right - left;
         for c in 0..2 {
-            let h = T::of(1e-7) * base[c].abs().max(T::of(1e-7) * base[0].abs());
+            let h = T::difference_step() * base[c].abs().max(T::difference_step() * base[0].abs());
             let (mut up, mut dn) = (*base, *base);
             up[c] += h;
             dn[c] -= h;

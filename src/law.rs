@@ -59,7 +59,7 @@ pub trait BalanceLaw<T: Real> {
     ) -> (Matrix2<T>, Matrix2<T>) {
         let mut ju = Matrix2::zeros();
         for c in 0..2 {
-            let h = T::of(1e-7) * u[c].abs().max(T::of(1e-7) * u[0].abs());
+            let h = T::difference_step() * u[c].abs().max(T::difference_step() * u[0].abs());
             let mut up = *u;
             let mut dn = *u;
             up[c] += h;

@@ -122,7 +122,7 @@ impl<C> KinematicReconstruction<C> {
         C: Closure<T>,
     {
         let radius = s.radius();
-        if !(r >= T::zero() && r <= radius * (T::one() + T::of(1e-12))) {
+        if !(r >= T::zero() && r <= radius * (T::one() + T::resolvable(1e-12))) {
             return Err(ParameterError::new(
                 "r",
                 r.as_f64(),

@@ -34,6 +34,23 @@ pub trait Real:
     fn of_usize(n: usize) -> Self {
         Self::of(n as f64)
     }
+
+    /// Relative step of the central differences used for derivatives that
+    /// are not written out analytically: the cube root of the machine
+    /// epsilon (6.1e-6 for f64, 4.9e-3 for f32), which balances the
+    /// truncation error (h^2) against rounding (eps/h).
+    #[inline]
+    fn difference_step() -> Self {
+        Self::epsilon().cbrt()
+    }
+
+    /// A relative tolerance that the scalar can resolve: `tol`, or 1000
+    /// machine epsilons if that is larger (1e-10 stays 1e-10 in f64 and
+    /// becomes 1.2e-4 in f32).
+    #[inline]
+    fn resolvable(tol: f64) -> Self {
+        Self::of(tol).max(Self::epsilon() * Self::of(1000.0))
+    }
 }
 
 impl Real for f64 {

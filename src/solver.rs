@@ -253,7 +253,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>>
             (Some(nodes), _) => {
                 let mesh = Mesh::from_nodes(nodes)?;
                 let end = mesh.length();
-                if (end - length).abs() > T::of(1e-12) * length {
+                if (end - length).abs() > T::resolvable(1e-12) * length {
                     return Err(ParameterError::new(
                         "nodes[N]",
                         end.as_f64(),
@@ -309,6 +309,11 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>>
             {
                 check(name, *q, "a finite boundary value", |_| true)?;
             }
+            if let BoundaryCondition::NonReflectingAbout(r) = bc {
+                let what = "a reference state with positive, finite area and finite flow";
+                check(name, r[0], what, |a| a > T::zero())?;
+                check(name, r[1], what, |_| true)?;
+            }
         }
         let operator = DgOperator::new(
             self.model,
@@ -348,6 +353,15 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>>
             operator,
         };
         solver.project_initial(&self.initial)?;
+        // An absorbing end without an explicit reference absorbs about the
+        // state it starts from.
+        let (left, right) = solver.operator.end_traces(&solver.u);
+        let (inlet, outlet) = solver.operator.boundaries_mut();
+        for (bc, trace) in [(inlet, left), (outlet, right)] {
+            if let BoundaryCondition::NonReflecting = bc {
+                *bc = BoundaryCondition::NonReflectingAbout(trace);
+            }
+        }
         Ok(solver)
     }
 }
@@ -688,7 +702,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>> S
         check("t_end", t_end, "a finite end time", |_| true)?;
         let start = Instant::now();
         let steps0 = self.steps;
-        let tiny = T::of(1e-12) * t_end.abs().max(T::one());
+        let tiny = T::resolvable(1e-12) * t_end.abs().max(T::one());
         while t_end - self.t > tiny {
             let dt = self.step_limited(Some(t_end - self.t))?;
             let p = Progress {
@@ -798,7 +812,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>> S
         // At an interface (up to rounding) the solution is two-valued: use
         // the mean of both traces, so that the result does not depend on
         // which side rounding picked.
-        let near = T::of(1e-9);
+        let near = T::resolvable(1e-9);
         let other = if xi > T::one() - near && e + 1 < self.mesh().elements() {
             Some(self.operator.evaluate_in(coefficients, e + 1, -T::one()))
         } else if xi < near - T::one() && e > 0 {

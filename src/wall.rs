@@ -56,7 +56,7 @@ pub trait WallLaw<T: Real> {
 
     /// dS_geo/dA (for Newton's method); central differences by default.
     fn geometric_source_derivative(&self, area: T, point: &Self::Point) -> T {
-        let h = T::of(1e-7) * area;
+        let h = T::difference_step() * area;
         (self.geometric_source(area + h, point) - self.geometric_source(area - h, point)) / (h + h)
     }
 

@@ -1,5 +1,7 @@
 //! Acceptance 1: observed L2 convergence order >= k + 0.8 for k = 1, 2, 3,
-//! both models, against a manufactured solution on a smooth stenotic R0(z).
+//! both models, against a manufactured solution on a smooth stenotic R0(z)
+//! and on a linear taper (R0' != 0 at both ends, where the boundary
+//! conditions meet the extended model's non-conservative source).
 //!
 //! The exact solution and its forcing come from `tests/common/mms.rs`,
 //! derived symbolically with sympy from the equations of SPEC section 4
@@ -46,20 +48,77 @@ fn vessel() -> MmsVessel {
 
 const FINAL_TIME: f64 = 0.25;
 
-fn exact_state(z: f64, t: f64) -> State<f64> {
-    let [a, q] = mms::exact(z, t);
-    State::new(a, q)
+/// The taper of the second manufactured case: R0 = 0.25 at z = 0 to 0.18 at
+/// z = 1 (written out here, independently of `LinearTaper`).
+const TAPER_INLET: f64 = 0.25;
+const TAPER_OUTLET: f64 = 0.18;
+
+fn taper_radius(z: f64) -> f64 {
+    TAPER_INLET + (TAPER_OUTLET - TAPER_INLET) * z / mms::LENGTH
 }
+
+const TAPER_SLOPE: f64 = (TAPER_OUTLET - TAPER_INLET) / mms::LENGTH;
+
+fn taper_vessel() -> Vessel<f64, LinearTaper<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>> {
+    Vessel::new(
+        LinearTaper::new(mms::LENGTH, TAPER_INLET, TAPER_OUTLET).unwrap(),
+        SqrtAreaWall::new(mms::STIFFNESS_G, 0.0).unwrap(),
+        PowerLawProfile::from_gamma(mms::GAMMA).unwrap(),
+        Fluid::new(mms::RHO, mms::NU).unwrap(),
+    )
+    .unwrap()
+}
+
+fn taper_exact(z: f64, t: f64) -> [f64; 2] {
+    mms::exact_at(z, t, taper_radius(z))
+}
+
+fn taper_forcing_classical(z: f64, t: f64) -> [f64; 2] {
+    mms::forcing_classical_at(z, t, taper_radius(z), TAPER_SLOPE)
+}
+
+fn taper_forcing_extended(z: f64, t: f64) -> [f64; 2] {
+    mms::forcing_extended_at(z, t, taper_radius(z), TAPER_SLOPE, 0.0)
+}
+
+/// A manufactured case: the exact solution and the forcing of one model.
+#[derive(Clone, Copy)]
+struct Case {
+    exact: fn(f64, f64) -> [f64; 2],
+    forcing: fn(f64, f64) -> [f64; 2],
+}
+
+const STENOSIS_CLASSICAL: Case = Case {
+    exact: mms::exact,
+    forcing: mms::forcing_classical,
+};
+const STENOSIS_EXTENDED: Case = Case {
+    exact: mms::exact,
+    forcing: mms::forcing_extended,
+};
+const TAPER_CLASSICAL: Case = Case {
+    exact: taper_exact,
+    forcing: taper_forcing_classical,
+};
+const TAPER_EXTENDED: Case = Case {
+    exact: taper_exact,
+    forcing: taper_forcing_extended,
+};
 
 /// Relative L2 errors of A and Q at FINAL_TIME, measured with a 12-point
 /// Gauss rule per element.
 fn errors<M: Model<f64>>(
     model: M,
-    forcing: fn(f64, f64) -> [f64; 2],
+    case: Case,
     elements: usize,
     degree: usize,
     quadrature_points: Option<usize>,
 ) -> [f64; 2] {
+    let Case { exact, forcing } = case;
+    let exact_state = move |z: f64, t: f64| {
+        let [a, q] = exact(z, t);
+        State::new(a, q)
+    };
     let forced = Forced::new(Pointwise, move |z: f64, t: f64| {
         let [f0, f1] = forcing(z, t);
         State::new(f0, f1)
@@ -68,11 +127,13 @@ fn errors<M: Model<f64>>(
         .elements(elements)
         .degree(degree)
         .cfl(0.4)
-        .inlet(BoundaryCondition::exterior_state(|t| exact_state(0.0, t)))
-        .outlet(BoundaryCondition::exterior_state(|t| {
+        .inlet(BoundaryCondition::exterior_state(move |t| {
+            exact_state(0.0, t)
+        }))
+        .outlet(BoundaryCondition::exterior_state(move |t| {
             exact_state(mms::LENGTH, t)
         }))
-        .initial_state(|z| exact_state(z, 0.0))
+        .initial_state(move |z| exact_state(z, 0.0))
         .source_discretization(forced);
     let builder = match quadrature_points {
         Some(n) => builder.quadrature_points(n),
@@ -111,13 +172,13 @@ fn errors<M: Model<f64>>(
 fn check_order<M: Model<f64>>(
     name: &str,
     make: impl Fn() -> M,
-    forcing: fn(f64, f64) -> [f64; 2],
+    case: Case,
     degree: usize,
     meshes: &[usize],
 ) {
     let errs: Vec<[f64; 2]> = meshes
         .iter()
-        .map(|&n| errors(make(), forcing, n, degree, None))
+        .map(|&n| errors(make(), case, n, degree, None))
         .collect();
     for i in 1..meshes.len() {
         let ratio = meshes[i] as f64 / meshes[i - 1] as f64;
@@ -149,7 +210,7 @@ fn classical_model_converges_at_order_k_plus_one() {
         check_order(
             "classical",
             || ClassicalModel::new(vessel()),
-            mms::forcing_classical,
+            STENOSIS_CLASSICAL,
             k,
             MESHES[k - 1],
         );
@@ -162,7 +223,30 @@ fn extended_model_converges_at_order_k_plus_one() {
         check_order(
             "extended",
             || ExtendedModel::new(vessel()),
-            mms::forcing_extended,
+            STENOSIS_EXTENDED,
+            k,
+            MESHES[k - 1],
+        );
+    }
+}
+
+/// R0' != 0 at both ends: the boundary states meet the extended model's
+/// non-conservative source there, and the jump term at the ends keeps the
+/// order.
+#[test]
+fn tapered_vessel_converges_at_order_k_plus_one() {
+    for k in 1..=3 {
+        check_order(
+            "classical taper",
+            || ClassicalModel::new(taper_vessel()),
+            TAPER_CLASSICAL,
+            k,
+            MESHES[k - 1],
+        );
+        check_order(
+            "extended taper",
+            || ExtendedModel::new(taper_vessel()),
+            TAPER_EXTENDED,
             k,
             MESHES[k - 1],
         );
@@ -174,7 +258,7 @@ fn extended_model_converges_at_order_k_plus_one() {
 fn wrong_forcing_does_not_converge() {
     let e = errors(
         ExtendedModel::new(vessel()),
-        mms::forcing_classical,
+        STENOSIS_CLASSICAL,
         40,
         2,
         None,
@@ -192,16 +276,10 @@ fn wrong_forcing_does_not_converge() {
 #[test]
 fn default_quadrature_matches_over_integration() {
     for (k, n) in [(1, 40), (2, 40), (3, 16), (4, 8)] {
-        let default = errors(
-            ExtendedModel::new(vessel()),
-            mms::forcing_extended,
-            n,
-            k,
-            None,
-        );
+        let default = errors(ExtendedModel::new(vessel()), STENOSIS_EXTENDED, n, k, None);
         let over = errors(
             ExtendedModel::new(vessel()),
-            mms::forcing_extended,
+            STENOSIS_EXTENDED,
             n,
             k,
             Some(2 * k + 3),

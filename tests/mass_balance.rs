@@ -1,6 +1,9 @@
 //! Acceptance 4: the change of the vessel volume ∫ A dz equals the time
 //! integral of the boundary mass fluxes, ∫ (Q_in - Q_out) dt, to 1e-10
-//! relative, for both models on a stenosis with pulsatile inflow.
+//! relative, for both models on a stenosis with pulsatile inflow, and on
+//! vessels whose R0' does not vanish at the ends (a linear taper and a
+//! tabulated spline), where the boundary conditions meet the extended
+//! model's non-conservative source.
 
 mod common;
 
@@ -8,6 +11,7 @@ use bloodflow1d::prelude::*;
 use common::cases::stenosis;
 
 fn check<M: Model<f64>>(model: M) {
+    let length = model.length();
     let q0 = std::f64::consts::PI * 0.18f64.powi(2) * 22.5;
     let mut s = SolverBuilder::new(model)
         .elements(50)
@@ -19,7 +23,7 @@ fn check<M: Model<f64>>(model: M) {
         .build()
         .unwrap();
     let v0 = s.volume();
-    s.advance_to(0.013).unwrap();
+    s.advance_to(0.013 * length / 6.0).unwrap();
     let dv = s.volume() - v0;
     let (inlet, outlet) = s.boundary_flux_integrals();
     let through = inlet[0] - outlet[0];
@@ -40,4 +44,40 @@ fn classical_model_conserves_mass() {
 #[test]
 fn extended_model_conserves_mass() {
     check(ExtendedModel::new(stenosis(0.5, 9.0)));
+}
+
+fn with_geometry<G: Geometry<f64>>(
+    g: G,
+) -> Vessel<f64, G, SqrtAreaWall<f64>, PowerLawProfile<f64>> {
+    use common::cases::*;
+    Vessel::new(
+        g,
+        SqrtAreaWall::thin_shell(H, E, SIGMA, RMAX, 0.0).unwrap(),
+        PowerLawProfile::from_gamma(9.0).unwrap(),
+        Fluid::new(RHO, NU).unwrap(),
+    )
+    .unwrap()
+}
+
+/// A taper from 0.2 to 0.14 cm: R0' = -0.01 everywhere, ends included.
+#[test]
+fn tapered_vessel_conserves_mass() {
+    let taper = || LinearTaper::new(6.0, 0.2, 0.14).unwrap();
+    check(ClassicalModel::new(with_geometry(taper())));
+    check(ExtendedModel::new(with_geometry(taper())));
+}
+
+/// A spline through a stenosis on a taper: R0' != 0 at both ends.
+#[test]
+fn tabulated_vessel_conserves_mass() {
+    let z: Vec<f64> = (0..=60).map(|i| 0.1 * i as f64).collect();
+    let r: Vec<f64> = z
+        .iter()
+        .map(|z| 0.2 - 0.01 * z - 0.06 * (-((z - 3.0) / 0.5).powi(2)).exp())
+        .collect();
+    let spline = || Tabulated::new(&z, &r).unwrap();
+    assert!(spline().radius_derivative(0.0).abs() > 5e-3);
+    assert!(spline().radius_derivative(6.0).abs() > 5e-3);
+    check(ClassicalModel::new(with_geometry(spline())));
+    check(ExtendedModel::new(with_geometry(spline())));
 }

@@ -273,7 +273,9 @@ def top(e):
     return c
 
 
-def emit_fn(name, doc, exprs, args="z: f64, t: f64", scalar=False):
+def emit_fn(name, doc, exprs, args="z: f64, t: f64", scalar=False, geometry_args=False):
+    """With ``geometry_args`` the geometry values r, dr, d2r that the
+    expressions use become arguments instead of calls of r0/dr0/d2r0."""
     repl, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("x"), optimizations="basic")
     lines = []
     for d in doc:
@@ -283,9 +285,13 @@ def emit_fn(name, doc, exprs, args="z: f64, t: f64", scalar=False):
     ret = "f64" if scalar else "[f64; %d]" % len(exprs)
     lines.append("pub fn %s(%s) -> %s {" % (name, args, ret))
     free = set().union(*[e.free_symbols for e in exprs])
-    for sym, call in GEOM_PRELUDE:
-        if sym in free:
-            lines.append("    let %s = %s;" % (sym.name, call))
+    if geometry_args:
+        used = [sym.name for sym, _ in GEOM_PRELUDE if sym in free]
+        lines[-1] = "pub fn %s(%s) -> %s {" % (name, ", ".join([args] + ["%s: f64" % u for u in used]), ret)
+    else:
+        for sym, call in GEOM_PRELUDE:
+            if sym in free:
+                lines.append("    let %s = %s;" % (sym.name, call))
     for sym, val in repl:
         lines.append("    let %s = %s;" % (sym.name, top(val)))
     if scalar:
@@ -348,7 +354,10 @@ HEADER = r'''//! Manufactured solution (MMS) for the 1D blood-flow equations, wi
 //!
 //! The generated expressions use the `pub const`s below symbolically and call
 //! `r0`/`dr0`/`d2r0`, so they stay consistent if a constant is changed (the
-//! script's numerical cross-checks assume the values listed above). Note that
+//! script's numerical cross-checks assume the values listed above). The
+//! functions ending in `_at` are the same solution and forcing with the
+//! geometry values `r = R0(z)`, `dr = R0'(z)`, `d2r = R0''(z)` as arguments,
+//! for any other geometry (the tests use a linear taper). Note that
 //! in the extended model the `(Q^2/A) d/dz(alpha_c)` source term cancels the
 //! `alpha_c'` part of `d/dz(a Q^2/A)` exactly, so `R0''` enters `f[1]` only
 //! through the viscous `d2/dz2(ln R0)` term.
@@ -397,6 +406,20 @@ def generate():
         code, cse_out = emit_fn(name, doc, exprs, args, scalar)
         blocks.append(code)
         info[name] = (exprs, cse_out, scalar)
+    # The same solution and forcing for any geometry: the values r = R0(z),
+    # dr = R0'(z), d2r = R0''(z) are arguments (e.g. a linear taper, whose
+    # R0' does not vanish at the ends).
+    for name, doc, exprs in [
+        ("exact_at", ["Manufactured solution `[A, Q]` at `(z, t)` for a vessel with",
+                      "`R0(z) = r` (any geometry)."], U_sym),
+        ("forcing_classical_at", ["Forcing of the classical model for any geometry:",
+                                  "`r = R0(z)`, `dr = R0'(z)`."], f_cl),
+        ("forcing_extended_at", ["Forcing of the extended model for any geometry:",
+                                 "`r = R0(z)`, `dr = R0'(z)`, `d2r = R0''(z)`."], f_ex),
+    ]:
+        code, cse_out = emit_fn(name, doc, exprs, "z: f64, t: f64", False, geometry_args=True)
+        blocks.append(code)
+        info[name] = (exprs, cse_out, False)
     src = "\n".join(blocks[:1]) + "\n" + "\n\n".join(blocks[1:]) + "\n"
     with open(OUT, "w") as fh:
         fh.write(src)
@@ -577,6 +600,11 @@ def checks(src, info):
             sym = sympy_numeric(exprs, zv, tv)
             if key in ("r0", "dr0", "d2r0"):
                 val = [ns[key](zv)]
+            elif key.endswith("_at"):
+                free = set().union(*[e.free_symbols for e in exprs])
+                geo = [float(GEOM_EXPLICIT[sym].subs(CONST_VALUES).subs(z, sp.Rational(str(zv))))
+                       for sym, _ in GEOM_PRELUDE if sym in free]
+                val = ns[key](zv, tv, *geo)
             else:
                 val = ns[key](zv, tv)
             for i, (a, b) in enumerate(zip(val, sym)):
