@@ -102,109 +102,8 @@ pub fn d2r0(z: f64) -> f64 {
     2.0*RMAX*SEVERITY*x0*(-2.0*x1 + 1.0)*(-x1).exp()
 }
 
-/// Manufactured solution `[A, Q]` at `(z, t)`.
-#[allow(clippy::all, unused_parens)]
-#[rustfmt::skip]
-pub fn exact(z: f64, t: f64) -> [f64; 2] {
-    let r = r0(z);
-    let x0 = 2.0*t;
-    let x1 = 2.0*z;
-    let x2 = -x1;
-    [
-        -PI*r.powi(2)*((PI*(x0 + x2)).sin()/10.0 - 1.0),
-        (PI*x1).cos()*(PI*x0).sin()/50.0 - (PI*(7.0*t/5.0 + x2)).sin()/100.0 + (1.0/20.0),
-    ]
-}
-
-/// Exact forcing `[f_mass, f_momentum]` for the classical model.
-#[allow(clippy::all, unused_parens)]
-#[rustfmt::skip]
-pub fn forcing_classical(z: f64, t: f64) -> [f64; 2] {
-    let r = r0(z);
-    let dr = dr0(z);
-    let x0 = 2.0*z;
-    let x1 = PI*x0;
-    let x2 = 2.0*t;
-    let x3 = PI*x2;
-    let x4 = 2.0*x3.sin();
-    let x5 = x4*x1.sin();
-    let x6 = -x0;
-    let x7 = 7.0*t/5.0 + x6;
-    let x8 = PI*x7;
-    let x9 = x8.cos();
-    let x10 = r.powi(2);
-    let x11 = PI*(x2 + x6);
-    let x12 = x11.cos();
-    let x13 = PI*x12;
-    let x14 = x1.cos();
-    let x15 = x11.sin();
-    let x16 = -x15 + 10.0;
-    let x17 = x16*dr;
-    let x18 = PI.powf(1.5);
-    let x19 = RHO.recip();
-    let x20 = x10.recip();
-    let x21 = GAMMA + 2.0;
-    let x22 = x16.recip();
-    let x23 = x14*x4 - x8.sin() + 5.0;
-    let x24 = (GAMMA + 1.0).recip();
-    let x25 = x24*x23.powi(2);
-    let x26 = x20*x21;
-    [
-        PI*(-x5 + x9 - 10.0*x10*x13)/50.0,
-        -7.0*PI*x9/500.0 + PI*x14*x3.cos()/25.0 - x12*x25*x26/(x16.powi(2)*500.0) + NU*x20*x21*x22*x23/5.0 - STIFFNESS_G*x10*x17*x18*x19/10.0 - x22*x23*x24*x26*(x5 - (PI*x7).cos())/250.0 - x21*x22*x25*dr/(PI*r.powi(3)*500.0) + STIFFNESS_G*x10*x18*x19*(-x15/10.0 + 1.0).sqrt()*(x17 + x13*r)/10.0,
-    ]
-}
-
-/// Exact forcing `[f_mass, f_momentum]` for the extended model
-/// (variable Coriolis coefficient + viscous taper terms).
-#[allow(clippy::all, unused_parens)]
-#[rustfmt::skip]
-pub fn forcing_extended(z: f64, t: f64) -> [f64; 2] {
-    let r = r0(z);
-    let dr = dr0(z);
-    let d2r = d2r0(z);
-    let x0 = r.powi(2);
-    let x1 = 2.0*t;
-    let x2 = 2.0*z;
-    let x3 = -x2;
-    let x4 = x1 + x3;
-    let x5 = PI*x4;
-    let x6 = x5.cos();
-    let x7 = PI*x2;
-    let x8 = PI*x1;
-    let x9 = 2.0*x8.sin();
-    let x10 = x9*x7.sin();
-    let x11 = 7.0*t/5.0 + x3;
-    let x12 = PI*x11;
-    let x13 = x12.cos();
-    let x14 = x10 - x13;
-    let x15 = x7.cos();
-    let x16 = PI.powf(1.5);
-    let x17 = RHO.recip();
-    let x18 = x5.sin();
-    let x19 = x18 - 10.0;
-    let x20 = x0.recip();
-    let x21 = GAMMA + 2.0;
-    let x22 = NU*x21;
-    let x23 = x15*x9 + 5.0;
-    let x24 = x23 - x12.sin();
-    let x25 = x19.recip();
-    let x26 = x24*x25;
-    let x27 = dr.powi(2);
-    let x28 = 2.0*x27 - 35.0*x21/(GAMMA + 1.0);
-    let x29 = x24.powi(2);
-    let x30 = r.recip();
-    let x31 = -PI*x11;
-    let x32 = -PI*x4;
-    let x33 = x32.sin() + 10.0;
-    [
-        PI*(-x14 - 10.0*PI*x0*x6)/50.0,
-        -7.0*PI*x13/500.0 + PI*x15*x8.cos()/25.0 - x20*x22*x26/5.0 - x22*x30*(2.0*dr*(PI*x10 - PI*x31.cos() + x30*(x23 + x31.sin())*(x33*dr + PI*r*x32.cos())/x33) - x24*(d2r - x27*x30))/100.0 - x14*x20*x26*x28/8750.0 + x20*x28*x29*x6/(x19.powi(2)*17500.0) - x25*x28*x29*dr/(PI*r.powi(3)*17500.0) + STIFFNESS_G*x0*x16*x17*x19*dr/10.0 + STIFFNESS_G*x0*x16*x17*(-x18/10.0 + 1.0).sqrt()*(-x19*dr + PI*x6*r)/10.0,
-    ]
-}
-
-/// Manufactured solution `[A, Q]` at `(z, t)` for a vessel with
-/// `R0(z) = r` (any geometry).
+/// Manufactured solution `[A, Q]` at `(z, t)` for any geometry:
+/// `r = R0(z)`, `dr = R0'(z)`, `d2r = R0''(z)` as they occur.
 #[allow(clippy::all, unused_parens)]
 #[rustfmt::skip]
 pub fn exact_at(z: f64, t: f64, r: f64) -> [f64; 2] {
@@ -217,8 +116,13 @@ pub fn exact_at(z: f64, t: f64, r: f64) -> [f64; 2] {
     ]
 }
 
-/// Forcing of the classical model for any geometry:
-/// `r = R0(z)`, `dr = R0'(z)`.
+/// Manufactured solution `[A, Q]` at `(z, t)` on the stenosis `r0`.
+pub fn exact(z: f64, t: f64) -> [f64; 2] {
+    exact_at(z, t, r0(z))
+}
+
+/// Exact forcing `[f_mass, f_momentum]` for the classical model for any geometry:
+/// `r = R0(z)`, `dr = R0'(z)`, `d2r = R0''(z)` as they occur.
 #[allow(clippy::all, unused_parens)]
 #[rustfmt::skip]
 pub fn forcing_classical_at(z: f64, t: f64, r: f64, dr: f64) -> [f64; 2] {
@@ -255,8 +159,14 @@ pub fn forcing_classical_at(z: f64, t: f64, r: f64, dr: f64) -> [f64; 2] {
     ]
 }
 
-/// Forcing of the extended model for any geometry:
-/// `r = R0(z)`, `dr = R0'(z)`, `d2r = R0''(z)`.
+/// Exact forcing `[f_mass, f_momentum]` for the classical model on the stenosis `r0`.
+pub fn forcing_classical(z: f64, t: f64) -> [f64; 2] {
+    forcing_classical_at(z, t, r0(z), dr0(z))
+}
+
+/// Exact forcing `[f_mass, f_momentum]` for the extended model
+/// (variable Coriolis coefficient + viscous taper terms) for any geometry:
+/// `r = R0(z)`, `dr = R0'(z)`, `d2r = R0''(z)` as they occur.
 #[allow(clippy::all, unused_parens)]
 #[rustfmt::skip]
 pub fn forcing_extended_at(z: f64, t: f64, r: f64, dr: f64, d2r: f64) -> [f64; 2] {
@@ -298,4 +208,10 @@ pub fn forcing_extended_at(z: f64, t: f64, r: f64, dr: f64, d2r: f64) -> [f64; 2
         PI*(-x14 - 10.0*PI*x0*x6)/50.0,
         -7.0*PI*x13/500.0 + PI*x15*x8.cos()/25.0 - x20*x22*x26/5.0 - x22*x30*(2.0*dr*(PI*x10 - PI*x31.cos() + x30*(x23 + x31.sin())*(x33*dr + PI*r*x32.cos())/x33) - x24*(d2r - x27*x30))/100.0 - x14*x20*x26*x28/8750.0 + x20*x28*x29*x6/(x19.powi(2)*17500.0) - x25*x28*x29*dr/(PI*r.powi(3)*17500.0) + STIFFNESS_G*x0*x16*x17*x19*dr/10.0 + STIFFNESS_G*x0*x16*x17*(-x18/10.0 + 1.0).sqrt()*(-x19*dr + PI*x6*r)/10.0,
     ]
+}
+
+/// Exact forcing `[f_mass, f_momentum]` for the extended model
+/// (variable Coriolis coefficient + viscous taper terms) on the stenosis `r0`.
+pub fn forcing_extended(z: f64, t: f64) -> [f64; 2] {
+    forcing_extended_at(z, t, r0(z), dr0(z), d2r0(z))
 }

@@ -393,33 +393,35 @@ def generate():
         ("r0", ["Reference radius `R0(z)`."], [R0_explicit], "z: f64", True),
         ("dr0", ["Exact first derivative `R0'(z)`."], [dR0_explicit], "z: f64", True),
         ("d2r0", ["Exact second derivative `R0''(z)`."], [d2R0_explicit], "z: f64", True),
-        ("exact", ["Manufactured solution `[A, Q]` at `(z, t)`."], U_sym, "z: f64, t: f64", False),
-        ("forcing_classical",
-         ["Exact forcing `[f_mass, f_momentum]` for the classical model."],
-         f_cl, "z: f64, t: f64", False),
-        ("forcing_extended",
-         ["Exact forcing `[f_mass, f_momentum]` for the extended model",
-          "(variable Coriolis coefficient + viscous taper terms)."],
-         f_ex, "z: f64, t: f64", False),
     ]
     for name, doc, exprs, args, scalar in specs:
         code, cse_out = emit_fn(name, doc, exprs, args, scalar)
         blocks.append(code)
         info[name] = (exprs, cse_out, scalar)
-    # The same solution and forcing for any geometry: the values r = R0(z),
-    # dr = R0'(z), d2r = R0''(z) are arguments (e.g. a linear taper, whose
-    # R0' does not vanish at the ends).
-    for name, doc, exprs in [
-        ("exact_at", ["Manufactured solution `[A, Q]` at `(z, t)` for a vessel with",
-                      "`R0(z) = r` (any geometry)."], U_sym),
-        ("forcing_classical_at", ["Forcing of the classical model for any geometry:",
-                                  "`r = R0(z)`, `dr = R0'(z)`."], f_cl),
-        ("forcing_extended_at", ["Forcing of the extended model for any geometry:",
-                                 "`r = R0(z)`, `dr = R0'(z)`, `d2r = R0''(z)`."], f_ex),
+    # The solution and forcing for any geometry: the values r = R0(z),
+    # dr = R0'(z), d2r = R0''(z) are arguments (the tests also use a linear
+    # taper, whose R0' does not vanish at the ends); the functions without
+    # `_at` evaluate them on the stenosis above.
+    for name, doc, exprs, geo in [
+        ("exact", ["Manufactured solution `[A, Q]` at `(z, t)`"], U_sym, ["r"]),
+        ("forcing_classical", ["Exact forcing `[f_mass, f_momentum]` for the classical model"],
+         f_cl, ["r", "dr"]),
+        ("forcing_extended", ["Exact forcing `[f_mass, f_momentum]` for the extended model",
+                              "(variable Coriolis coefficient + viscous taper terms)"],
+         f_ex, ["r", "dr", "d2r"]),
     ]:
-        code, cse_out = emit_fn(name, doc, exprs, "z: f64, t: f64", False, geometry_args=True)
+        code, cse_out = emit_fn(name + "_at", doc[:-1] + [doc[-1] + " for any geometry:",
+                                "`r = R0(z)`, `dr = R0'(z)`, `d2r = R0''(z)` as they occur."],
+                                exprs, "z: f64, t: f64", False, geometry_args=True)
         blocks.append(code)
-        info[name] = (exprs, cse_out, False)
+        info[name + "_at"] = (exprs, cse_out, False)
+        calls = {"r": "r0(z)", "dr": "dr0(z)", "d2r": "d2r0(z)"}
+        wrapper = "\n".join(["/// " + d for d in doc[:-1]] + ["/// " + doc[-1] + " on the stenosis `r0`.",
+                             "pub fn %s(z: f64, t: f64) -> [f64; 2] {" % name,
+                             "    %s_at(z, t, %s)" % (name, ", ".join(calls[g] for g in geo)),
+                             "}"])
+        blocks.append(wrapper)
+        info[name] = (exprs, None, False)
     src = "\n".join(blocks[:1]) + "\n" + "\n\n".join(blocks[1:]) + "\n"
     with open(OUT, "w") as fh:
         fh.write(src)
