@@ -16,7 +16,7 @@
 //! scheme (used for exact mass bookkeeping).
 
 use crate::Real;
-use crate::basis::ReferenceElement;
+use crate::basis::{MAX_DEGREE, ReferenceElement};
 use crate::error::NumericsError;
 use crate::flux::NumericalFlux;
 use crate::law::{BalanceLaw, State};
@@ -496,6 +496,20 @@ where
     /// triplets (duplicates are to be summed) always come in the same order
     /// with the same indices, so a sparsity pattern can be reused.
     pub fn jacobian(&mut self, t: T, u: &[T]) -> Result<Vec<(usize, usize, T)>, NumericsError> {
+        let mut out = Vec::new();
+        self.jacobian_into(t, u, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`DgOperator::jacobian`] into a reused buffer (cleared first; after
+    /// the first call it does not grow, so Newton iterations do not
+    /// allocate for it).
+    pub fn jacobian_into(
+        &mut self,
+        t: T,
+        u: &[T],
+        out: &mut Vec<(usize, usize, T)>,
+    ) -> Result<(), NumericsError> {
         let m = self.element.modes();
         let nq = self.element.points();
         let ne = self.mesh.elements();
@@ -508,7 +522,8 @@ where
                 -T::one()
             }
         };
-        let mut out = Vec::with_capacity(ne * (3 * m * m * 4));
+        out.clear();
+        out.reserve(ne * (3 * m * m * 4));
         let push_block = |out: &mut Vec<(usize, usize, T)>,
                           e: usize,
                           j: usize,
@@ -537,10 +552,12 @@ where
         let half = T::of(0.5);
         let row_scale = |e: usize, j: usize| T::of_usize(2 * j + 1) * half * self.inv_half_width[e];
         // volume and source
+        let mut blocks = [Matrix2::<T>::zeros(); (MAX_DEGREE + 1) * (MAX_DEGREE + 1)];
+        let blocks = &mut blocks[..m * m];
         for e in 0..ne {
             let jac = self.inv_half_width[e];
             let h2 = self.half_width[e];
-            let mut blocks = vec![Matrix2::<T>::zeros(); m * m];
+            blocks.fill(Matrix2::zeros());
             for q in 0..nq {
                 let pt = &self.points_quad[e * nq + q];
                 let mut v = State::zeros();
@@ -568,7 +585,7 @@ where
             for j in 0..m {
                 for l in 0..m {
                     let b = blocks[j * m + l] * row_scale(e, j);
-                    push_block(&mut out, e, j, e, l, &b);
+                    push_block(out, e, j, e, l, &b);
                 }
             }
         }
@@ -607,11 +624,11 @@ where
             for j in 0..m {
                 for l in 0..m {
                     let s_left = row_scale(i - 1, j);
-                    push_block(&mut out, i - 1, j, i - 1, l, &((gl - dl) * s_left));
-                    push_block(&mut out, i - 1, j, i, l, &((gr - dr) * (s_left * sign(l))));
+                    push_block(out, i - 1, j, i - 1, l, &((gl - dl) * s_left));
+                    push_block(out, i - 1, j, i, l, &((gr - dr) * (s_left * sign(l))));
                     let s_right = row_scale(i, j) * sign(j);
-                    push_block(&mut out, i, j, i - 1, l, &((dl + gl) * s_right));
-                    push_block(&mut out, i, j, i, l, &((dr + gr) * (s_right * sign(l))));
+                    push_block(out, i, j, i - 1, l, &((dl + gl) * s_right));
+                    push_block(out, i, j, i, l, &((dr + gr) * (s_right * sign(l))));
                 }
             }
         }
@@ -640,11 +657,11 @@ where
                         Side::Left => db * (row_scale(e, j) * sign(j) * sign(l)),
                         Side::Right => -db * row_scale(e, j),
                     };
-                    push_block(&mut out, e, j, e, l, &b);
+                    push_block(out, e, j, e, l, &b);
                 }
             }
         }
-        Ok(out)
+        Ok(())
     }
 
     /// What the boundary on `side` contributes at the end node, in the form

@@ -155,17 +155,27 @@ pub enum Error {
         /// Requested tolerance.
         tolerance: f64,
     },
-    /// The Newton steady-state solver did not converge.
+    /// The Newton steady-state solver did not converge. The solver keeps
+    /// the best state reached (the one with the smallest residual).
     #[error(
-        "Newton steady solve did not converge: residual {residual:e} after {iterations} iterations (tolerance {tolerance:e})"
+        "Newton steady solve did not converge: best residual {residual:e} after {iterations} \
+         iterations, target {target:e} (tolerance {tolerance:e}, round-off floor {floor:e}); \
+         the solver keeps the best state"
     )]
     SteadyNewtonNotConverged {
         /// Iterations taken.
         iterations: usize,
-        /// Residual reached.
+        /// Smallest residual reached (that of the state the solver keeps).
         residual: f64,
         /// Requested tolerance.
         tolerance: f64,
+        /// Estimated round-off floor of the residual at the best state.
+        floor: f64,
+        /// The target the residual had to reach: max(tolerance,
+        /// round_off_factor × floor).
+        target: f64,
+        /// Residual before each iteration and after the last.
+        history: Vec<f64>,
     },
     /// The radial-momentum reconstruction did not converge.
     #[error(

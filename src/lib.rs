@@ -37,7 +37,7 @@ pub mod prelude {
     pub use crate::flux::{Hll, LocalLaxFriedrichs, NumericalFlux};
     pub use crate::geometry::{Geometry, LinearTaper, PaperStenosis, Tabulated, Uniform};
     pub use crate::law::{BalanceLaw, State};
-    pub use crate::model::{ClassicalModel, ExtendedModel, Model};
+    pub use crate::model::{ClassicalModel, ExtendedModel, Model, WallTraction};
     pub use crate::solver::{
         InitialCondition, Sample, Solver, SolverBuilder, SteadyCriterion, SteadyReport,
     };

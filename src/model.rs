@@ -13,7 +13,8 @@
 //!   α_c = -(2/35)(R0')^2, plus the sources (Q^2/A) ∂z α_c and
 //!   -(A/ρ) ∂z p2 = -s ν [(Q_z - U A_z) ∂z ln R0 + Q ∂z^2 ln R0]
 //!   from the viscous pressure correction p2 = s ρ ν U ∂z ln R0
-//!   (s = γ + 2 for the paper's profile).
+//!   (s = γ + 2 for the paper's profile), with p = p1 + p2 (the paper's
+//!   wall traction) or p = p1 - p2 ([`WallTraction::Consistent`]).
 //!
 //! Eigenvalues (both, a = α + α_c): λ± = a U ± sqrt(c^2 + a (a - 1) U^2),
 //! c^2 = (A/ρ) ∂p1/∂A. With constant R0 the two models coincide exactly.
@@ -101,10 +102,45 @@ pub struct ExtendedModel<T, G, W, C> {
     vessel: Vessel<T, G, W, C>,
     alpha: T,
     friction: T,
+    traction: WallTraction,
+    /// ±s, the signed coefficient of p2 = ±s ρ ν U ∂z ln R0.
     shear: T,
-    /// s ν, the coefficient of the viscous pressure source.
+    /// ±s ν, the signed coefficient of the viscous pressure source.
     shear_viscosity: T,
     inv_density: T,
+}
+
+/// Which viscous stresses at the inclined wall the extended model keeps
+/// in its normal load, and so the sign of the viscous pressure correction
+/// p2 = s ρ ν U ∂z ln R0 (docs/theory.md, section 5).
+///
+/// ```
+/// use bloodflow1d::prelude::*;
+/// let vessel = Vessel::new(
+///     PaperStenosis::new(6.0, 0.18, 0.5).unwrap(),
+///     SqrtAreaWall::thin_shell(0.06, 5.02e6, 0.5, 0.18, 0.0).unwrap(),
+///     PowerLawProfile::from_gamma(9.0).unwrap(),
+///     Fluid::new(1.055, 0.04).unwrap(),
+/// ).unwrap();
+/// let paper = ExtendedModel::new(vessel.clone());
+/// let consistent = ExtendedModel::new(vessel).with_wall_traction(WallTraction::Consistent);
+/// let p = paper.point(2.8); // diverging: ∂z ln R0 > 0
+/// let u = State::new(0.06_f64, 2.29);
+/// let p1 = paper.vessel().wall.pressure(u[0], &p.wall);
+/// // p2 enters with opposite signs
+/// let (a, b) = (paper.pressure(&u, &p) - p1, consistent.pressure(&u, &p) - p1);
+/// assert!(a > 0.0 && (a + b).abs() < 1e-9 * a);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum WallTraction {
+    /// The paper's model: of the viscous stress at the wall it keeps the
+    /// shear part -μ ∂r u_z ∂z R and drops 2μ ∂r u_r, so p = p1 + p2.
+    #[default]
+    Paper,
+    /// Both viscous terms of that order: at a no-slip wall
+    /// ∂r u_r = ∂r u_z ∂z R, so the normal load is p + τ_w ∂z R
+    /// (τ_w = -μ ∂r u_z the wall shear stress) and p = p1 - p2.
+    Consistent,
 }
 
 impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> ClassicalModel<T, G, W, C> {
@@ -124,17 +160,37 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> ClassicalModel<T, G,
 }
 
 impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> ExtendedModel<T, G, W, C> {
-    /// The extended model of a vessel.
+    /// The extended model of a vessel (with the paper's wall traction,
+    /// [`WallTraction::Paper`]).
     pub fn new(vessel: Vessel<T, G, W, C>) -> Self {
         Self {
             alpha: vessel.closure.alpha(),
             friction: vessel.friction_coefficient(),
+            traction: WallTraction::Paper,
             shear: vessel.closure.wall_shear_factor(),
             shear_viscosity: vessel.closure.wall_shear_factor()
                 * vessel.fluid.kinematic_viscosity(),
             inv_density: T::one() / vessel.fluid.density(),
             vessel,
         }
+    }
+
+    /// Chooses the wall traction (the sign of p2).
+    pub fn with_wall_traction(mut self, traction: WallTraction) -> Self {
+        let s = self.vessel.closure.wall_shear_factor();
+        let sign = match traction {
+            WallTraction::Paper => T::one(),
+            WallTraction::Consistent => -T::one(),
+        };
+        self.traction = traction;
+        self.shear = sign * s;
+        self.shear_viscosity = sign * s * self.vessel.fluid.kinematic_viscosity();
+        self
+    }
+
+    /// The wall traction in use.
+    pub fn wall_traction(&self) -> WallTraction {
+        self.traction
     }
     /// The vessel.
     pub fn vessel(&self) -> &Vessel<T, G, W, C> {
@@ -492,7 +548,10 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> Model<T>
 
 impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> Model<T> for ExtendedModel<T, G, W, C> {
     fn name(&self) -> &str {
-        "extended"
+        match self.traction {
+            WallTraction::Paper => "extended",
+            WallTraction::Consistent => "extended-consistent",
+        }
     }
     fn pressure(&self, u: &State<T>, p: &Self::Point) -> T {
         let f = &self.vessel.fluid;

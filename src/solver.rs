@@ -349,6 +349,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>>
             steps: 0,
             time_step: self.time_step,
             last_dt: T::zero(),
+            last_speed: T::zero(),
             hook: None,
             operator,
         };
@@ -384,8 +385,8 @@ pub struct SteadyReport<T> {
     pub t: T,
     /// Steps taken.
     pub steps: usize,
-    /// Residual reached: max over the two variables of
-    /// ||u^{n+1} - u^n|| / (dt ||u^{n+1}||), in 1/time units.
+    /// Residual reached: [`steady_residual`](crate::steady::steady_residual)
+    /// of the rate (u^{n+1} - u^n)/dt, in 1/time units.
     pub residual: T,
     /// Wall-clock time.
     pub wall: Duration,
@@ -494,6 +495,8 @@ pub struct Solver<T: Real, M: Model<T>, F = LocalLaxFriedrichs, S = Pointwise> {
     steps: usize,
     time_step: TimeStep<T>,
     last_dt: T,
+    /// Largest wave speed at the start of the last step.
+    last_speed: T,
     hook: Option<Box<dyn StageHook<T> + Send>>,
 }
 
@@ -668,7 +671,12 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>> S
     }
 
     fn step_limited(&mut self, max_dt: Option<T>) -> Result<T, Error> {
-        let rule = self.dt_rule(max_dt);
+        let choose = self.dt_rule(max_dt);
+        let mut speed = T::zero();
+        let rule = |s: T| {
+            speed = s;
+            choose(s)
+        };
         let mut nohook = NoHook;
         let hook: &mut dyn StageHook<T> = match self.hook.as_mut() {
             Some(h) => h.as_mut(),
@@ -680,6 +688,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>> S
         self.t += dt;
         self.steps += 1;
         self.last_dt = dt;
+        self.last_speed = speed;
         Ok(dt)
     }
 
@@ -765,7 +774,10 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>> S
         while self.t < criterion.max_time {
             self.previous[..n].copy_from_slice(&self.u[..n]);
             let dt = self.step()?;
-            residual = relative_change(&self.previous[..n], &self.u[..n]) / dt;
+            let (now, before) = (&self.u[..n], &self.previous[..n]);
+            residual = T::of(crate::steady::steady_residual(now, self.last_speed, |i| {
+                (now[i] - before[i]) / dt
+            }));
             let p = Progress {
                 t: self.t,
                 steps: self.steps,
@@ -925,23 +937,4 @@ pub fn write_samples_csv<T: Real>(
     }
     out.flush()?;
     Ok(())
-}
-
-/// max over v in {0, 1} of ||b_v - a_v|| / ||b_v|| for interleaved pairs.
-fn relative_change<T: Real>(a: &[T], b: &[T]) -> T {
-    let mut diff = [T::zero(); 2];
-    let mut norm = [T::zero(); 2];
-    for (i, (x, y)) in a.iter().zip(b).enumerate() {
-        let d = *y - *x;
-        diff[i % 2] += d * d;
-        norm[i % 2] += *y * *y;
-    }
-    let r = |v: usize| {
-        if norm[v] > T::zero() {
-            (diff[v] / norm[v]).sqrt()
-        } else {
-            diff[v].sqrt()
-        }
-    };
-    r(0).max(r(1))
 }

@@ -12,10 +12,15 @@
 //! as the residual falls (switched evolution relaxation,
 //! Δτ ← Δτ ||L_old||/||L_new||), so the iteration starts as a robust implicit
 //! march from a poor guess (A = A0, Q = 0 or Q = Q_in) and ends as Newton's
-//! method. The residual is the same as that of
-//! [`Solver::run_to_steady`](crate::solver::Solver::run_to_steady): max over
-//! the two variables of ||L_v(u)|| / ||u_v||, a relative rate of change per
-//! unit time.
+//! method.
+//!
+//! The residual is [`steady_residual`], the same as that of
+//! [`Solver::run_to_steady`](crate::solver::Solver::run_to_steady). It
+//! cannot fall below a round-off floor, which the solver estimates at every
+//! iteration from the Jacobian (the residual that rounding the state to
+//! machine precision alone would leave); the solve stops once the residual is
+//! below the tolerance or below a multiple of that floor, whichever is
+//! larger, so that the default settings are reachable on every mesh.
 
 use std::time::{Duration, Instant};
 
@@ -35,23 +40,77 @@ use crate::solver::Solver;
 use crate::source::Pointwise;
 use crate::time::SemiDiscretization;
 
+/// The steady-state residual of a time derivative: the larger of
+///
+///   ||dA/dt|| / ||A||   and   ||dQ/dt|| / (||A|| λ_max),
+///
+/// over the DG coefficients (`u` interleaved as `[A, Q, A, Q, ...]`,
+/// `rate(i)` the rate of coefficient i), with λ_max the largest wave speed
+/// of the state. Both are relative rates of change, in 1/time: a pressure
+/// change δp moves A by δp A/(ρ c^2) and Q by δp A/(ρ c), so A λ_max is the
+/// flow scale on which Q changes, and the residual does not depend on the
+/// units or on how large Q is (a state at rest, Q = 0, has a finite
+/// residual).
+///
+/// ```
+/// use bloodflow1d::steady::steady_residual;
+/// let u = [2.0, 0.0, 2.0, 0.0]; // A = 2 in two coefficients, Q = 0
+/// let rate = [0.0, 1.0, 0.0, 0.0];
+/// let r = steady_residual(&u, 10.0, |i| rate[i]);
+/// assert!((r - 1.0 / (8.0_f64.sqrt() * 10.0)).abs() < 1e-15);
+/// ```
+pub fn steady_residual<T: Real>(u: &[T], speed: T, rate: impl Fn(usize) -> T) -> f64 {
+    let mut num = [0.0f64; 2];
+    let mut area = 0.0f64;
+    for (i, x) in u.iter().enumerate() {
+        let r = rate(i).as_f64();
+        num[i % 2] += r * r;
+        if i % 2 == 0 {
+            area += x.as_f64() * x.as_f64();
+        }
+    }
+    let area = area.sqrt();
+    (num[0].sqrt() / area).max(num[1].sqrt() / (area * speed.as_f64()))
+}
+
+/// Which sparse LU factorisation of faer solves the Newton systems.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Factorization {
+    /// Supernodal: dense kernels on the Jacobian's blocks of 2(k+1) rows
+    /// (the default; faster from k = 2 on, but faer allocates working
+    /// memory inside every numeric factorisation).
+    #[default]
+    Supernodal,
+    /// Simplicial: allocates nothing after the first factorisation.
+    Simplicial,
+}
+
 /// Settings of [`SteadySolver`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SteadySolver {
-    /// Stop when the residual (1/time) falls below this.
+    /// Stop when the residual ([`steady_residual`], 1/time) falls below
+    /// this...
     pub tolerance: f64,
+    /// ...or below this multiple of the estimated round-off floor, whichever
+    /// is larger. A tolerance below the floor cannot be met; the report says
+    /// which criterion stopped the solve ([`NewtonReport::target`]).
+    pub round_off_factor: f64,
     /// Iteration limit.
     pub max_iterations: usize,
     /// Initial pseudo time step as a multiple of the explicit CFL time step.
     pub initial_cfl: f64,
+    /// The sparse LU factorisation.
+    pub factorization: Factorization,
 }
 
 impl Default for SteadySolver {
     fn default() -> Self {
         Self {
             tolerance: 1e-10,
+            round_off_factor: 10.0,
             max_iterations: 100,
             initial_cfl: 10.0,
+            factorization: Factorization::Supernodal,
         }
     }
 }
@@ -67,35 +126,115 @@ pub struct NewtonReport {
     pub pseudo_time_steps: Vec<f64>,
     /// Final residual.
     pub residual: f64,
+    /// Estimated round-off floor of the residual at the final state.
+    pub floor: f64,
+    /// The requested tolerance.
+    pub tolerance: f64,
+    /// The target that was met: max(tolerance, round_off_factor × floor).
+    pub target: f64,
     /// Wall-clock time.
     pub wall: Duration,
 }
 
-/// What a solve computes once from the Jacobian's sparsity: the symbolic
-/// matrix, the order of the triplet values in it, the symbolic LU and the
+impl NewtonReport {
+    /// Whether the round-off floor, not the tolerance, set the target (the
+    /// tolerance was below what the discretisation can resolve in this
+    /// scalar type).
+    pub fn limited_by_round_off(&self) -> bool {
+        self.target > self.tolerance
+    }
+}
+
+/// What a solve computes once from the Jacobian's sparsity: the matrix
+/// (whose values are overwritten in place), where each Jacobian triplet
+/// and each diagonal entry lands among its values, the symbolic LU and the
 /// workspace of the numeric factorisation and solve.
 struct Pattern {
-    matrix: SymbolicSparseColMat<usize>,
-    order: faer::sparse::Argsort<usize>,
+    matrix: SparseColMat<usize, f64>,
+    slots: Vec<usize>,
+    diagonal: Vec<usize>,
     lu: SymbolicLu<usize>,
     workspace: MemBuffer,
 }
 
-fn residual_norm<T: Real>(u: &[T], r: &[T]) -> f64 {
-    let mut num = [0.0f64; 2];
-    let mut den = [0.0f64; 2];
-    for (i, (x, y)) in u.iter().zip(r).enumerate() {
-        num[i % 2] += y.as_f64() * y.as_f64();
-        den[i % 2] += x.as_f64() * x.as_f64();
+impl Pattern {
+    fn new<T: Real>(
+        n: usize,
+        jac: &[(usize, usize, T)],
+        factorization: Factorization,
+    ) -> Result<Self, Error> {
+        let pairs: Vec<Pair<usize, usize>> = jac
+            .iter()
+            .map(|&(i, j, _)| Pair { row: i, col: j })
+            .chain((0..n).map(|i| Pair { row: i, col: i }))
+            .collect();
+        let (sym, order) = SymbolicSparseColMat::try_new_from_indices(n, n, &pairs)
+            .map_err(|e| Error::Configuration(format!("Jacobian pattern: {e:?}")))?;
+        // The Jacobian is block tridiagonal with dense blocks of 2(k+1)
+        // rows: a supernodal factorisation works on those blocks with dense
+        // kernels (faer's automatic choice picks the slower simplicial one
+        // at these sizes).
+        let params = LuSymbolicParams {
+            supernodal_flop_ratio_threshold: match factorization {
+                Factorization::Supernodal => SupernodalThreshold::FORCE_SUPERNODAL,
+                Factorization::Simplicial => SupernodalThreshold::FORCE_SIMPLICIAL,
+            },
+            ..Default::default()
+        };
+        let lu = factorize_symbolic_lu(sym.as_ref(), params)
+            .map_err(|e| Error::Configuration(format!("symbolic LU: {e:?}")))?;
+        let scratch = lu
+            .factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default())
+            .or(lu.solve_in_place_scratch::<f64>(1, Par::Seq));
+        let workspace = MemBuffer::try_new(scratch)
+            .map_err(|e| Error::Configuration(format!("LU workspace: {e:?}")))?;
+        // where (row, col) sits among the column-compressed values
+        let slot = |m: &SymbolicSparseColMat<usize>, row: usize, col: usize| -> usize {
+            let start = m.col_ptr()[col];
+            let rows = &m.row_idx()[start..m.col_ptr()[col + 1]];
+            start + rows.partition_point(|&r| r < row)
+        };
+        let slots = jac.iter().map(|&(i, j, _)| slot(&sym, i, j)).collect();
+        let diagonal = (0..n).map(|i| slot(&sym, i, i)).collect();
+        let zeros = vec![0.0; pairs.len()];
+        let matrix = SparseColMat::<usize, f64>::new_from_argsort(sym, &order, &zeros)
+            .map_err(|e| Error::Configuration(format!("Jacobian assembly: {e:?}")))?;
+        Ok(Self {
+            matrix,
+            slots,
+            diagonal,
+            lu,
+            workspace,
+        })
     }
-    let f = |v: usize| {
-        if den[v] > 0.0 {
-            (num[v] / den[v]).sqrt()
-        } else {
-            num[v].sqrt()
+
+    /// Writes I/Δτ - J into the matrix.
+    fn assemble<T: Real>(&mut self, jac: &[(usize, usize, T)], inv_dtau: f64) {
+        let values = self.matrix.val_mut();
+        values.fill(0.0);
+        for (&(_, _, v), &k) in jac.iter().zip(&self.slots) {
+            values[k] -= v.as_f64();
         }
-    };
-    f(0).max(f(1))
+        for &k in &self.diagonal {
+            values[k] += inv_dtau;
+        }
+    }
+}
+
+/// The residual left by rounding the state alone: machine epsilon times
+/// the residual norm of |J| |u| (the componentwise size of the terms whose
+/// difference forms L(u)).
+fn round_off_floor<T: Real>(
+    u: &[T],
+    speed: T,
+    jac: &[(usize, usize, T)],
+    scratch: &mut [f64],
+) -> f64 {
+    scratch.fill(0.0);
+    for &(i, j, v) in jac {
+        scratch[i] += (v * u[j]).abs().as_f64();
+    }
+    T::epsilon().as_f64() * steady_residual(u, speed, |i| T::of(scratch[i]))
 }
 
 impl SteadySolver {
@@ -108,7 +247,8 @@ impl SteadySolver {
     }
 
     /// Drives `solver` to its steady state in place. On failure the solver
-    /// keeps its last admissible state and a typed error is returned.
+    /// keeps the best state reached (the smallest residual) and the error
+    /// carries the residual history.
     pub fn solve<T: Real, M: Model<T>, F: NumericalFlux<T>>(
         &self,
         solver: &mut Solver<T, M, F, Pointwise>,
@@ -116,6 +256,12 @@ impl SteadySolver {
         check("tolerance", self.tolerance, "a positive tolerance", |t| {
             t > 0.0
         })?;
+        check(
+            "round_off_factor",
+            self.round_off_factor,
+            "a factor >= 1 (the floor itself cannot be reached reliably)",
+            |c| c >= 1.0,
+        )?;
         check(
             "initial_cfl",
             self.initial_cfl,
@@ -128,104 +274,89 @@ impl SteadySolver {
         let len = solver.operator().len();
         let mut u: Vec<T> = solver.state_vector().to_vec();
         let mut r = vec![T::zero(); len];
-        let speed = solver.operator_mut().rhs(t, &u, &mut r)?;
-        let mut res = residual_norm(&u[..n], &r[..n]);
-        let mut history = vec![res];
-        let mut steps = Vec::new();
+        let mut speed = solver.operator_mut().rhs(t, &u, &mut r)?;
+        let mut res = steady_residual(&u[..n], speed, |i| r[i]);
+        let mut history = Vec::with_capacity(self.max_iterations + 1);
+        history.push(res);
+        let mut steps = Vec::with_capacity(self.max_iterations);
         let k = solver.degree();
         let h = solver.mesh().min_width().as_f64();
         let mut dtau = self.initial_cfl * h / ((2 * k + 1) as f64 * speed.as_f64());
-        // sparsity pattern, value order and symbolic LU: computed once
+        // buffers reused by every iteration and trial
+        let mut jac: Vec<(usize, usize, T)> = Vec::new();
         let mut pattern: Option<Pattern> = None;
-        let mut values: Vec<f64> = Vec::new();
         let mut numeric = NumericLu::<usize, f64>::new();
         let mut delta = Mat::<f64>::zeros(n, 1);
+        let mut trial = u.clone();
+        let mut r_trial = vec![T::zero(); len];
+        let mut scratch = vec![0.0f64; n];
+        let mut best = (res, u.clone(), f64::NAN);
         let mut iterations = 0;
-        while res > self.tolerance {
+        let fail = |iterations: usize, best: &(f64, Vec<T>, f64), history: Vec<f64>| {
+            Error::SteadyNewtonNotConverged {
+                iterations,
+                residual: best.0,
+                tolerance: self.tolerance,
+                floor: best.2,
+                target: self.tolerance.max(self.round_off_factor * best.2),
+                history,
+            }
+        };
+        let (floor, target) = loop {
+            solver.operator_mut().jacobian_into(t, &u, &mut jac)?;
+            let floor = round_off_floor(&u[..n], speed, &jac, &mut scratch);
+            if res <= best.0 {
+                best.0 = res;
+                best.1.copy_from_slice(&u);
+                best.2 = floor;
+            }
+            let target = self.tolerance.max(self.round_off_factor * floor);
+            if res <= target {
+                break (floor, target);
+            }
             if iterations == self.max_iterations || !res.is_finite() {
-                return Err(Error::SteadyNewtonNotConverged {
-                    iterations,
-                    residual: res,
-                    tolerance: self.tolerance,
-                });
+                solver.set_state_vector(&best.1)?;
+                return Err(fail(iterations, &best, history));
             }
-            let jac = solver.operator_mut().jacobian(t, &u)?;
             if pattern.is_none() {
-                let pairs: Vec<Pair<usize, usize>> = jac
-                    .iter()
-                    .map(|&(i, j, _)| Pair { row: i, col: j })
-                    .chain((0..n).map(|i| Pair { row: i, col: i }))
-                    .collect();
-                let (sym, order) = SymbolicSparseColMat::try_new_from_indices(n, n, &pairs)
-                    .map_err(|e| Error::Configuration(format!("Jacobian pattern: {e:?}")))?;
-                // The Jacobian is block tridiagonal with dense blocks of
-                // 2(k+1) rows: a supernodal factorisation works on those
-                // blocks with dense kernels (faer's automatic choice picks
-                // the slower simplicial one at these sizes).
-                let params = LuSymbolicParams {
-                    supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
-                    ..Default::default()
-                };
-                let lu = factorize_symbolic_lu(sym.as_ref(), params)
-                    .map_err(|e| Error::Configuration(format!("symbolic LU: {e:?}")))?;
-                let scratch = lu
-                    .factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default())
-                    .or(lu.solve_in_place_scratch::<f64>(1, Par::Seq));
-                let workspace = MemBuffer::try_new(scratch)
-                    .map_err(|e| Error::Configuration(format!("LU workspace: {e:?}")))?;
-                pattern = Some(Pattern {
-                    matrix: sym,
-                    order,
-                    lu,
-                    workspace,
-                });
+                pattern = Some(Pattern::new(n, &jac, self.factorization)?);
             }
-            let Pattern {
-                matrix: sym,
-                order,
-                lu: symbolic_lu,
-                workspace,
-            } = pattern.as_mut().expect("pattern set above");
+            let p = pattern.as_mut().expect("pattern set above");
             let mut accepted = false;
             for _ in 0..30 {
-                values.clear();
-                values.extend(jac.iter().map(|&(_, _, v)| -v.as_f64()));
-                values.extend(std::iter::repeat_n(1.0 / dtau, n));
-                let a = SparseColMat::<usize, f64>::new_from_argsort(sym.clone(), order, &values)
-                    .map_err(|e| Error::Configuration(format!("Jacobian assembly: {e:?}")))?;
-                let stack = MemStack::new(workspace);
-                symbolic_lu
-                    .factorize_numeric_lu(
-                        &mut numeric,
-                        a.as_ref(),
-                        Par::Seq,
-                        stack,
-                        Default::default(),
-                    )
-                    .map_err(|e| Error::Configuration(format!("sparse LU: {e:?}")))?;
+                p.assemble(&jac, 1.0 / dtau);
+                let stack = MemStack::new(&mut p.workspace);
+                p.lu.factorize_numeric_lu(
+                    &mut numeric,
+                    p.matrix.as_ref(),
+                    Par::Seq,
+                    stack,
+                    Default::default(),
+                )
+                .map_err(|e| Error::Configuration(format!("sparse LU: {e:?}")))?;
                 for i in 0..n {
                     delta[(i, 0)] = r[i].as_f64();
                 }
-                LuRef::new_unchecked(symbolic_lu, &numeric).solve_in_place_with_conj(
+                LuRef::new_unchecked(&p.lu, &numeric).solve_in_place_with_conj(
                     Conj::No,
                     delta.as_mut(),
                     Par::Seq,
-                    MemStack::new(workspace),
+                    MemStack::new(&mut p.workspace),
                 );
-                let mut trial = u.clone();
+                trial.copy_from_slice(&u);
                 for i in 0..n {
                     trial[i] += T::of(delta[(i, 0)]);
                 }
-                let mut r_new = vec![T::zero(); len];
-                match solver.operator_mut().rhs(t, &trial, &mut r_new) {
-                    Ok(_) => {
-                        let res_new = residual_norm(&trial[..n], &r_new[..n]);
+                match solver.operator_mut().rhs(t, &trial, &mut r_trial) {
+                    Ok(s) => {
+                        let res_new = steady_residual(&trial[..n], s, |i| r_trial[i]);
                         if res_new.is_finite() {
                             steps.push(dtau);
                             dtau = (dtau * res / res_new.max(1e-300)).min(1e15);
-                            u = trial;
-                            r = r_new;
+                            std::mem::swap(&mut u, &mut trial);
+                            std::mem::swap(&mut r, &mut r_trial);
                             res = res_new;
+                            speed = s;
                             accepted = true;
                             break;
                         }
@@ -236,21 +367,21 @@ impl SteadySolver {
                 }
             }
             if !accepted {
-                return Err(Error::SteadyNewtonNotConverged {
-                    iterations,
-                    residual: res,
-                    tolerance: self.tolerance,
-                });
+                solver.set_state_vector(&best.1)?;
+                return Err(fail(iterations, &best, history));
             }
             iterations += 1;
             history.push(res);
-        }
+        };
         solver.set_state_vector(&u)?;
         Ok(NewtonReport {
             iterations,
             history,
             pseudo_time_steps: steps,
             residual: res,
+            floor,
+            tolerance: self.tolerance,
+            target,
             wall: start.elapsed(),
         })
     }

@@ -1,5 +1,6 @@
 //! Issue 4, point 1: after set-up, the DG right-hand side and the SSP-RK3
-//! step do no heap allocation (counted per thread by a global allocator).
+//! step do no heap allocation (counted per thread by a global allocator);
+//! Newton's iterations allocate nothing of their own.
 
 mod common;
 
@@ -7,6 +8,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use bloodflow1d::prelude::*;
+use bloodflow1d::steady::Factorization;
 use bloodflow1d::time::SemiDiscretization;
 
 struct Counting;
@@ -88,4 +90,37 @@ fn rhs_and_time_step_do_not_allocate() {
     // the counter itself works
     let (v, n) = count(|| vec![1u8; 10]);
     assert!(n >= 1 && v.len() == 10);
+}
+
+/// Newton's iterations and its backtracking trials reuse their buffers: with
+/// the simplicial LU (faer's supernodal factorisation allocates working
+/// memory internally at every call) a solve stopped after six iterations
+/// allocates exactly as often as one stopped after three.
+#[test]
+fn newton_iterations_do_not_allocate() {
+    let run = |max_iterations: usize| {
+        let mut s = SolverBuilder::new(ExtendedModel::new(common::cases::stenosis(0.5, 9.0)))
+            .elements(40)
+            .degree(2)
+            .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
+            .outlet(BoundaryCondition::pressure(0.0))
+            .build()
+            .unwrap();
+        let newton = SteadySolver {
+            max_iterations,
+            factorization: Factorization::Simplicial,
+            ..SteadySolver::default()
+        };
+        let (r, n) = count(|| newton.solve(&mut s));
+        match r {
+            Err(Error::SteadyNewtonNotConverged { iterations, .. }) => {
+                assert_eq!(iterations, max_iterations)
+            }
+            other => panic!("expected a stop after {max_iterations} iterations: {other:?}"),
+        }
+        n
+    };
+    let (three, six) = (run(3), run(6));
+    eprintln!("allocations: {three} for 3 Newton iterations, {six} for 6");
+    assert_eq!(six, three, "iterations 4 to 6 allocated");
 }

@@ -1,6 +1,9 @@
-//! Issue 4, point 2: the Newton steady-state solver. Its Jacobian matches
-//! finite differences of the operator, it converges from the rest state,
-//! and it agrees with the time-marched steady state.
+//! Issue 4, point 2, and issue 8, section 3: the Newton steady-state solver.
+//! Its Jacobian matches finite differences of the operator; the README's
+//! call converges with its defaults on the meshes a user would pick; a
+//! vessel with zero inflow reaches its steady state; it agrees with the
+//! time-marched steady state; a failed solve keeps the best state and
+//! reports the residual history.
 
 mod common;
 
@@ -75,12 +78,8 @@ fn jacobian_matches_finite_differences() {
 fn newton_agrees_with_time_marching() {
     let q = std::f64::consts::PI * 0.18f64.powi(2) * 22.5;
     let mut newton = solver(60, 3, InitialCondition::UniformFlow(q));
-    // The residual cannot fall below its round-off floor: the momentum rate
-    // is a difference of terms of size (I/ρ)/h ≈ 1e6 against Q ≈ 2, which
-    // leaves about 1e-9 per second of relative noise (seen from the 14th to
-    // the 30th iteration: 1.08e-9 to 1.41e-9 with the default quadrature,
-    // 0.94e-9 to 1.30e-9 with 2k + 3 points, so a 1e-9 target is only met
-    // when an iteration happens to dip below it). 1e-8 sits above the floor.
+    // An explicit tolerance well above the round-off floor (about 7e-11 per
+    // second here, see readme_call_converges_on_every_mesh).
     let report = SteadySolver::with_tolerance(1e-8)
         .unwrap()
         .solve(&mut newton)
@@ -111,22 +110,118 @@ fn newton_agrees_with_time_marching() {
     }
     eprintln!("Newton vs march: max rel U {du:e}, max p/p(0) {dp:e}");
     // the march stopped at 1e-7 per second: its distance from steady is of
-    // order residual / decay rate (about 1e-8 here)
+    // order residual / decay rate (a few 1e-9 here)
     assert!(du < 1e-6 && dp < 1e-6, "{du:e} {dp:e}");
 }
 
+/// The README's call, `SteadySolver::default().solve(&mut solver)`, with its
+/// defaults, on the meshes a new user tried (the README's own is 40 x P3).
 #[test]
-fn newton_reports_non_convergence() {
+fn readme_call_converges_on_every_mesh() {
+    for (n, k) in [
+        (40, 2),
+        (40, 3),
+        (60, 3),
+        (100, 3),
+        (100, 5),
+        (200, 5),
+        (400, 2),
+    ] {
+        let mut s = solver(n, k, InitialCondition::Rest);
+        let r = SteadySolver::default()
+            .solve(&mut s)
+            .unwrap_or_else(|e| panic!("{n} x P{k}: {e}"));
+        eprintln!(
+            "{n} x P{k}: {} iterations, residual {:.2e}, floor {:.2e}, target {:.2e}, {:.1} ms",
+            r.iterations,
+            r.residual,
+            r.floor,
+            r.target,
+            r.wall.as_secs_f64() * 1e3
+        );
+        assert!(r.residual <= r.target && r.iterations < 30);
+        // the target is the tolerance or a small multiple of the floor
+        assert!(r.target <= (1e-10f64).max(10.0 * r.floor) * (1.0 + 1e-12));
+        // and the state is the steady one: the inlet flow is through
+        let q = std::f64::consts::PI * 0.18f64.powi(2) * 22.5;
+        for z in [0.0, 2.45, 6.0] {
+            let x = s.evaluate(z).unwrap();
+            assert!(
+                (x.flow - q).abs() <= 1e-3 * q,
+                "{n} x P{k}: Q({z}) = {}",
+                x.flow
+            );
+        }
+    }
+}
+
+/// With zero inflow and a pressure outlet the steady state is (close to)
+/// rest: the solve converges, and on a fine mesh the state is rest to the
+/// discretisation error (a plain DG scheme is not well balanced).
+#[test]
+fn zero_inflow_reaches_its_steady_state() {
+    for (n, k, q_bound, p_bound) in [(40, 2, 1.0, 2e4), (100, 5, 1e-3, 2.0)] {
+        let mut s = SolverBuilder::new(ExtendedModel::new(common::cases::stenosis(0.5, 9.0)))
+            .elements(n)
+            .degree(k)
+            .initial_condition(InitialCondition::UniformFlow(2.0))
+            .inlet(BoundaryCondition::flow(0.0))
+            .outlet(BoundaryCondition::pressure(0.0))
+            .build()
+            .unwrap();
+        let r = SteadySolver::default().solve(&mut s).unwrap();
+        let samples = s.sample(601).unwrap();
+        let q = samples.iter().map(|x| x.flow.abs()).fold(0.0, f64::max);
+        let p = samples.iter().map(|x| x.pressure.abs()).fold(0.0, f64::max);
+        eprintln!(
+            "zero inflow, {n} x P{k}: {} iterations, residual {:.2e}; max |Q| {q:.2e}, max |p| {p:.2e}",
+            r.iterations, r.residual
+        );
+        assert!(r.residual <= r.target);
+        assert!(q < q_bound && p < p_bound, "{q:e} {p:e}");
+    }
+}
+
+#[test]
+fn newton_reports_non_convergence_and_keeps_the_best_state() {
     let mut s = solver(40, 2, InitialCondition::Rest);
+    let initial = s.state_vector().to_vec();
     let e = SteadySolver {
         max_iterations: 2,
         ..SteadySolver::default()
     }
     .solve(&mut s)
     .unwrap_err();
-    assert!(
-        matches!(e, Error::SteadyNewtonNotConverged { iterations: 2, .. }),
-        "{e}"
-    );
+    let Error::SteadyNewtonNotConverged {
+        iterations,
+        residual,
+        history,
+        target,
+        floor,
+        ..
+    } = &e
+    else {
+        panic!("{e}")
+    };
+    eprintln!("{e}");
+    assert_eq!((*iterations, history.len()), (2, 3));
+    let best = history.iter().copied().fold(f64::INFINITY, f64::min);
+    assert_eq!(*residual, best);
+    assert!(best < history[0] && *target > *floor && *residual > *target);
+    // the solver holds the best state, not the initial one
+    assert_ne!(s.state_vector(), &initial[..]);
+    let mut r = vec![0.0; s.state_vector().len()];
+    let u = s.state_vector().to_vec();
+    let speed = s.operator_mut().rhs(0.0, &u, &mut r).unwrap();
+    let n = s.degrees_of_freedom();
+    let kept = bloodflow1d::steady::steady_residual(&u[..n], speed, |i| r[i]);
+    assert!((kept - best).abs() <= 1e-12 * best, "{kept} vs {best}");
     assert!(SteadySolver::with_tolerance(-1.0).is_err());
+    let bad = SteadySolver {
+        round_off_factor: 0.5,
+        ..SteadySolver::default()
+    };
+    assert!(
+        matches!(bad.solve(&mut s), Err(Error::Parameter(p)) if p.parameter == "round_off_factor")
+    );
 }

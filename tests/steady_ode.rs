@@ -5,13 +5,15 @@
 //! Steady flow has Q constant. The momentum equation of SPEC section 4 then
 //! gives (the α_c' terms of flux and source cancel)
 //!
-//!   A_z [c^2 - a U^2 - e s ν U ∂z ln R0] = -K_R U + (G/ρ) A √π R0'
-//!                                          - e s ν Q ∂z^2 ln R0,
+//!   A_z [c^2 - a U^2 - σ s ν U ∂z ln R0] = -K_R U + (G/ρ) A √π R0'
+//!                                          - σ s ν Q ∂z^2 ln R0,
 //!
 //! with c^2 = G √A/(2ρ), a = α + e α_c, e = 1 for the extended model and 0
-//! for the classical one. It is integrated here from the outlet (p = 0)
-//! towards the inlet with RK4 and 120 000 steps. Everything below is
-//! written from the SPEC formulas, not from the library.
+//! for the classical one, and σ the sign of p2 in p = p1 + σ p2 (1 for the
+//! paper's extended model, -1 with the consistent wall traction, 0 for the
+//! classical model). It is integrated here from the outlet (p = 0) towards
+//! the inlet with RK4 and 120 000 steps. Everything below is written from
+//! the SPEC formulas and docs/theory.md, not from the library.
 
 use bloodflow1d::prelude::*;
 
@@ -50,14 +52,28 @@ struct Reference {
     pressure: Vec<f64>,
 }
 
-fn reference(gamma: f64, extended: bool) -> Reference {
+/// The model the reference is written for.
+#[derive(Clone, Copy)]
+enum Kind {
+    Classical,
+    /// The paper's extended model, p = p1 + p2.
+    Extended,
+    /// The extended model with the consistent wall traction, p = p1 - p2.
+    ExtendedConsistent,
+}
+
+fn reference(gamma: f64, kind: Kind) -> Reference {
     let pi = std::f64::consts::PI;
     let g_stiff = H * E / ((1.0 - SIGMA * SIGMA) * RMAX * RMAX) / pi.sqrt();
     let alpha = (gamma + 2.0) / (gamma + 1.0);
     let s = gamma + 2.0;
     let k_r = 2.0 * pi * s * NU;
     let q = inflow();
-    let ext = if extended { 1.0 } else { 0.0 };
+    let (ext, sigma) = match kind {
+        Kind::Classical => (0.0, 0.0),
+        Kind::Extended => (1.0, 1.0),
+        Kind::ExtendedConsistent => (1.0, -1.0),
+    };
     let rhs = |z: f64, a: f64| {
         let (r0, r1, r2) = geometry(z);
         let dln = r1 / r0;
@@ -66,13 +82,13 @@ fn reference(gamma: f64, extended: bool) -> Reference {
         let coef = alpha + ext * alpha_c;
         let u = q / a;
         let c2 = g_stiff * a.sqrt() / (2.0 * RHO);
-        let num = -k_r * u + g_stiff / RHO * a * pi.sqrt() * r1 - ext * s * NU * q * d2ln;
-        let den = c2 - coef * u * u - ext * s * NU * u * dln;
+        let num = -k_r * u + g_stiff / RHO * a * pi.sqrt() * r1 - sigma * s * NU * q * d2ln;
+        let den = c2 - coef * u * u - sigma * s * NU * u * dln;
         num / den
     };
     let pressure = |z: f64, a: f64| {
         let (r0, r1, _) = geometry(z);
-        g_stiff * (a.sqrt() - pi.sqrt() * r0) + ext * s * RHO * NU * (q / a) * (r1 / r0)
+        g_stiff * (a.sqrt() - pi.sqrt() * r0) + sigma * s * RHO * NU * (q / a) * (r1 / r0)
     };
     // Outlet: p(A, Q) = 0, solved by Newton (p is monotone in A).
     let mut a = pi * geometry(L).0.powi(2);
@@ -110,7 +126,7 @@ fn reference(gamma: f64, extended: bool) -> Reference {
     }
 }
 
-fn compare<M: Model<f64> + Clone>(model: M, gamma: f64, extended: bool) {
+fn compare<M: Model<f64> + Clone>(model: M, gamma: f64, kind: Kind) -> f64 {
     let newton_model = model.clone();
     let mut solver = SolverBuilder::new(model)
         .elements(100)
@@ -126,7 +142,7 @@ fn compare<M: Model<f64> + Clone>(model: M, gamma: f64, extended: bool) {
             max_time: 10.0,
         })
         .unwrap();
-    let r = reference(gamma, extended);
+    let r = reference(gamma, kind);
     let dp = r.pressure[0] - r.pressure[r.pressure.len() - 1];
     let (mut eu, mut ep) = (0.0f64, 0.0f64);
     // every 200th ODE node: 601 points 0.01 apart
@@ -173,24 +189,85 @@ fn compare<M: Model<f64> + Clone>(model: M, gamma: f64, extended: bool) {
     );
     assert!(nu_err <= 1e-4, "Newton velocity error {nu_err:e}");
     assert!(np_err <= 1e-3, "Newton pressure error {np_err:e}");
+    r.pressure[0]
 }
 
 #[test]
 fn classical_steady_state_matches_ode_gamma_2() {
-    compare(ClassicalModel::new(stenosis(SEVERITY, 2.0)), 2.0, false);
+    compare(
+        ClassicalModel::new(stenosis(SEVERITY, 2.0)),
+        2.0,
+        Kind::Classical,
+    );
 }
 
 #[test]
 fn classical_steady_state_matches_ode_gamma_9() {
-    compare(ClassicalModel::new(stenosis(SEVERITY, 9.0)), 9.0, false);
+    compare(
+        ClassicalModel::new(stenosis(SEVERITY, 9.0)),
+        9.0,
+        Kind::Classical,
+    );
 }
 
 #[test]
 fn extended_steady_state_matches_ode_gamma_2() {
-    compare(ExtendedModel::new(stenosis(SEVERITY, 2.0)), 2.0, true);
+    compare(
+        ExtendedModel::new(stenosis(SEVERITY, 2.0)),
+        2.0,
+        Kind::Extended,
+    );
 }
 
 #[test]
 fn extended_steady_state_matches_ode_gamma_9() {
-    compare(ExtendedModel::new(stenosis(SEVERITY, 9.0)), 9.0, true);
+    compare(
+        ExtendedModel::new(stenosis(SEVERITY, 9.0)),
+        9.0,
+        Kind::Extended,
+    );
+}
+
+/// The consistent wall traction flips the sign of p2: the steady state
+/// matches the reference ODE with the flipped sign. The total pressure p,
+/// which the momentum balance fixes, barely moves; the elastic pressure p1
+/// (what the wall carries, hence the area) moves by about 2 p2 where the
+/// lumen changes.
+#[test]
+fn consistent_wall_traction_matches_ode_gamma_9() {
+    compare(
+        ExtendedModel::new(stenosis(SEVERITY, 9.0)).with_wall_traction(WallTraction::Consistent),
+        9.0,
+        Kind::ExtendedConsistent,
+    );
+    let (paper, consistent) = (
+        reference(9.0, Kind::Extended),
+        reference(9.0, Kind::ExtendedConsistent),
+    );
+    let pi = std::f64::consts::PI;
+    let g_stiff = H * E / ((1.0 - SIGMA * SIGMA) * RMAX * RMAX) / pi.sqrt();
+    let elastic = |r: &Reference, i: usize| {
+        let a = inflow() / r.velocity[i];
+        g_stiff * (a.sqrt() - pi.sqrt() * geometry(r.z[i]).0)
+    };
+    // p2 = s ρ ν U ∂z ln R0 along the paper model's reference state
+    let s = 11.0;
+    let (mut p2_max, mut dp_max, mut dp1_max) = (0.0f64, 0.0f64, 0.0f64);
+    for i in (0..paper.z.len()).step_by(20) {
+        let (r0, r1, _) = geometry(paper.z[i]);
+        p2_max = p2_max.max((s * RHO * NU * paper.velocity[i] * r1 / r0).abs());
+        dp_max = dp_max.max((paper.pressure[i] - consistent.pressure[i]).abs());
+        dp1_max = dp1_max.max((elastic(&paper, i) - elastic(&consistent, i)).abs());
+    }
+    eprintln!(
+        "p(0): paper {:.4}, consistent {:.4}; max |p2| {p2_max:.2}; max difference of p \
+         {dp_max:.2}, of p1 {dp1_max:.2}",
+        paper.pressure[0], consistent.pressure[0]
+    );
+    assert!(
+        (dp1_max / (2.0 * p2_max) - 1.0).abs() < 0.1,
+        "{dp1_max} vs 2 x {p2_max}"
+    );
+    assert!(dp_max < 0.05 * dp1_max, "{dp_max} vs {dp1_max}");
+    assert!(p2_max > 50.0 && p2_max < 150.0, "{p2_max}");
 }
