@@ -5,7 +5,7 @@
 //!
 //! ```text
 //! cargo run --release --example paper_stenosis -- [--case 23|40|50 | --severity S]
-//!     [--model classical|extended|established|both|all] [--gamma G] [--nu NU]
+//!     [--model classical|extended|extended-consistent|established|both|all] [--gamma G] [--nu NU]
 //!     [--elements N] [--degree K] [--method newton|march] [--tolerance TOL]
 //!     [--out DIR] [--quick]
 //!
@@ -15,7 +15,9 @@
 //!
 //! Writes `DIR/<model>_<case>.csv` (z,A,Q,U,p at 601 points, CGS),
 //! `DIR/summary.csv`, and `DIR/velocity_<case>.svg`, `DIR/pressure_<case>.svg`
-//! (classical and extended) and `DIR/pressure_established_<case>.svg`.
+//! (classical and extended) and `DIR/pressure_established_<case>.svg`;
+//! prints `<model>_<case>_p0=...`, `_max_U`, `_z_max_U`, `_max_abs_p2`,
+//! `_steps` and `_wall_seconds` lines on stdout (a table on stderr).
 
 mod common;
 
@@ -33,10 +35,12 @@ struct RunResult {
     wall: f64,
     residual: f64,
     samples: Vec<Sample<f64>>,
+    /// max |p2| along the vessel (0 for the models without it).
+    p2: f64,
 }
 
 /// Keeps the steady profile and the run's statistics.
-struct Profile<'a>(&'a str);
+struct Profile<'a>(&'a str, f64, f64);
 
 impl SteadyVisitor for Profile<'_> {
     type Output = RunResult;
@@ -45,13 +49,31 @@ impl SteadyVisitor for Profile<'_> {
         solver: &mut Solver<f64, M>,
         report: &SteadyReport<f64>,
     ) -> Result<RunResult, Error> {
+        let samples = solver.sample(SAMPLES)?;
+        // the viscous pressure correction p2 = s ρ ν U ∂z ln R0 of the
+        // extended model, written out here from the model's definition
+        let model = solver.model();
+        let p2 = if model.name().starts_with("extended") {
+            let shear = self.1 + 2.0;
+            samples
+                .iter()
+                .map(|s| {
+                    let pt = model.point(s.z);
+                    let dln = model.reference_radius_derivative(&pt) / model.reference_radius(&pt);
+                    (shear * common::RHO * self.2 * s.velocity * dln).abs()
+                })
+                .fold(0.0, f64::max)
+        } else {
+            0.0
+        };
         Ok(RunResult {
-            model: solver.model().name().to_string(),
+            model: model.name().to_string(),
             case: self.0.to_string(),
             steps: report.steps,
             wall: report.wall.as_secs_f64(),
             residual: report.residual,
-            samples: solver.sample(SAMPLES)?,
+            samples,
+            p2,
         })
     }
 }
@@ -60,6 +82,7 @@ fn colour(model: &str) -> RGBColor {
     match model {
         "classical" => RGBColor(200, 30, 30),
         "extended" => RGBColor(20, 140, 40),
+        "extended-consistent" => RGBColor(200, 140, 20),
         _ => RGBColor(90, 90, 200),
     }
 }
@@ -112,7 +135,7 @@ fn plot(
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let o: Options = common::parse(&["23", "40", "50"], "all", "out/paper_stenosis");
+    let o: Options = common::parse(&["23", "40", "50"], "all", "out/paper_stenosis", &[]);
     std::fs::create_dir_all(&o.out)?;
     eprintln!(
         "paper_stenosis: cases {:?}, models {:?}, gamma {}, nu {}, P{} on {} elements, tolerance {:e}",
@@ -146,7 +169,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         break;
                     }
                     let (m, c, s) = &jobs[i];
-                    let r = common::run(m, c, *s, &o, &Profile(c));
+                    let r = common::run(m, c, *s, &o, &Profile(c, o.gamma, o.nu));
                     slots.lock().unwrap()[i] = Some(r);
                 }
             });
@@ -163,9 +186,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     let mut summary = String::from(
-        "model,case,gamma,elements,degree,method,steps,wall_seconds,residual,p0,max_U,z_max_U\n",
+        "model,case,gamma,elements,degree,method,steps,wall_seconds,residual,p0,max_U,z_max_U,max_abs_p2\n",
     );
-    println!(
+    // a table for people on stderr, key=value lines for scripts on stdout
+    eprintln!(
         "{:<12} {:>6} {:>5} {:>4} {:>2} {:>6} {:>9} {:>8} {:>10} {:>12} {:>9} {:>7}",
         "model",
         "case",
@@ -192,7 +216,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .expect("samples");
         let p0 = r.samples[0].pressure;
         summary += &format!(
-            "{},{},{},{},{},{},{},{:.4},{:e},{:e},{:e},{:e}\n",
+            "{},{},{},{},{},{},{},{:.4},{:e},{:e},{:e},{:e},{:e}\n",
             r.model,
             r.case,
             o.gamma,
@@ -204,9 +228,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             r.residual,
             p0,
             max.velocity,
-            max.z
+            max.z,
+            r.p2
         );
-        println!(
+        let key = format!("{}_{}", r.model.replace('-', "_"), r.case);
+        println!("{key}_p0={p0:.10e}");
+        println!("{key}_max_U={:.10e}", max.velocity);
+        println!("{key}_z_max_U={}", max.z);
+        println!("{key}_max_abs_p2={:.6e}", r.p2);
+        println!("{key}_steps={}", r.steps);
+        println!("{key}_wall_seconds={:.4}", r.wall);
+        eprintln!(
             "{:<12} {:>6} {:>5} {:>4} {:>2} {:>6} {:>9} {:>8.3} {:>10.2e} {:>12.4} {:>9.4} {:>7.3}",
             r.model,
             r.case,

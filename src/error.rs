@@ -51,6 +51,20 @@ pub(crate) fn check<T: crate::Real>(
     }
 }
 
+/// Checks that the count `n` is at least `min`, or a [`ParameterError`].
+pub(crate) fn check_at_least(
+    parameter: &'static str,
+    n: usize,
+    min: usize,
+    expected: &'static str,
+) -> Result<usize, ParameterError> {
+    if n >= min {
+        Ok(n)
+    } else {
+        Err(ParameterError::new(parameter, n as f64, expected))
+    }
+}
+
 /// Failures of the discretisation layer (it knows states, not blood).
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum NumericsError {
@@ -188,6 +202,26 @@ pub enum Error {
         iterations: usize,
         /// Residual reached.
         residual: f64,
+    },
+    /// The radial momentum reconstruction met a resonance: at this section
+    /// its linearised operator is (within `margin`) singular, so the
+    /// forced problem has no well-determined solution.
+    #[error(
+        "radial momentum reconstruction at z = {z}: the linearised radial operator is \
+         within {margin:.2e} (of j_1,1^2) of its resonance number {mode} (a zero of the \
+         Bessel function J1; beta(0) = {beta_axis:.4}): no well-determined solution"
+    )]
+    RadialResonance {
+        /// Position of the section.
+        z: f64,
+        /// Which resonance (1 for the first zero of J1, 2 for the second...).
+        mode: usize,
+        /// β on the axis, R^2 u_z(0) ∂z ln R0/ν (negative on converging
+        /// sections).
+        beta_axis: f64,
+        /// Distance from the resonance: the operator's eigenvalue nearest to
+        /// zero over j_{1,1}^2.
+        margin: f64,
     },
     /// A configuration is incomplete or inconsistent.
     #[error("invalid configuration: {0}")]

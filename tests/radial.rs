@@ -227,6 +227,21 @@ fn vtk_output_reads_back() {
 use bloodflow1d::closure::Closure;
 use bloodflow1d::radial::MomentumReconstruction;
 
+/// One classical RK4 step of y' = f(x, y) for two unknowns.
+fn rk4_step(f: impl Fn(f64, [f64; 2]) -> [f64; 2], x: f64, h: f64, y: [f64; 2]) -> [f64; 2] {
+    let k1 = f(x, y);
+    let k2 = f(
+        x + h / 2.0,
+        [y[0] + h / 2.0 * k1[0], y[1] + h / 2.0 * k1[1]],
+    );
+    let k3 = f(
+        x + h / 2.0,
+        [y[0] + h / 2.0 * k2[0], y[1] + h / 2.0 * k2[1]],
+    );
+    let k4 = f(x + h, [y[0] + h * k3[0], y[1] + h * k3[1]]);
+    [0, 1].map(|c| y[c] + h / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c]))
+}
+
 /// Plug flow φ ≡ 1 (not no-slip, but it makes β constant for an analytic check).
 #[derive(Debug, Clone, Copy)]
 struct Plug;
@@ -297,14 +312,17 @@ fn momentum_ode_matches_the_bessel_solution_of_the_linear_problem() {
     assert!((errors[0] / errors[1]).log2() > 1.9, "{errors:?}");
 }
 
-/// The nonlinear problem against an independent shooting integration (RK4
-/// from the axis with u ≈ c r, secant iteration on c).
+/// The nonlinear, forced problem against an independent shooting
+/// integration (RK4 from the axis with u ≈ c r, secant iteration on c) of
+///
+///   ν (u'' + u'/r - u/r^2) - u u' - u_z ∂z ln R0 u + s ν U ∂z ln R0/R = 0.
 #[test]
 fn momentum_ode_matches_shooting_for_the_nonlinear_problem() {
     let gamma = 9.0;
     let closure = PowerLawProfile::from_gamma(gamma).unwrap();
-    let (radius, u, nu, r0, dr0) = (0.12, 50.0, 0.04, 0.12, -0.25);
+    let (radius, u, nu, r0, dr0) = (0.12, 50.0, 0.04, 0.12, -0.08);
     let w = 0.4; // w R/ν = 1.2: the u_r u_r' term matters
+    let shear = gamma + 2.0;
     let s = section(radius, u, w, r0, dr0);
     let m = MomentumReconstruction::new(closure, nu, 6.0)
         .unwrap()
@@ -317,7 +335,8 @@ fn momentum_ode_matches_shooting_for_the_nonlinear_problem() {
         let (v, dv) = (y[0], y[1]);
         [
             dv,
-            -dv / r + v / (r * r) + (v * dv + uz(r) * dr0 / r0 * v) / nu,
+            -dv / r + v / (r * r) + (v * dv + uz(r) * dr0 / r0 * v) / nu
+                - shear * u * dr0 / r0 / radius,
         ]
     };
     let shoot = |c: f64, record: bool| -> (f64, Vec<(f64, f64)>) {
@@ -328,19 +347,7 @@ fn momentum_ode_matches_shooting_for_the_nonlinear_problem() {
         let mut y = [c * r, c];
         let mut out = Vec::new();
         for _ in 0..steps {
-            let k1 = rhs(r, y);
-            let k2 = rhs(
-                r + h / 2.0,
-                [y[0] + h / 2.0 * k1[0], y[1] + h / 2.0 * k1[1]],
-            );
-            let k3 = rhs(
-                r + h / 2.0,
-                [y[0] + h / 2.0 * k2[0], y[1] + h / 2.0 * k2[1]],
-            );
-            let k4 = rhs(r + h, [y[0] + h * k3[0], y[1] + h * k3[1]]);
-            for i in 0..2 {
-                y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-            }
+            y = rk4_step(rhs, r, h, y);
             r += h;
             if record {
                 out.push((r, y[0]));
@@ -348,9 +355,16 @@ fn momentum_ode_matches_shooting_for_the_nonlinear_problem() {
         }
         (y[0], out)
     };
-    let (mut c0, mut c1) = (w / radius, 1.1 * w / radius);
+    // start the secant from the axial slope of the finite-difference
+    // solution (the problem can have several solutions; this picks the
+    // same one, whose equation the shooting then checks independently)
+    let slope = p.radial[1] / p.r[1];
+    let (mut c0, mut c1) = (slope, 1.01 * slope);
     let (mut f0, mut f1) = (shoot(c0, false).0 - w, shoot(c1, false).0 - w);
     for _ in 0..50 {
+        if f1 == f0 {
+            break;
+        }
         let c2 = c1 - f1 * (c1 - c0) / (f1 - f0);
         (c0, f0) = (c1, f1);
         c1 = c2;
@@ -360,16 +374,19 @@ fn momentum_ode_matches_shooting_for_the_nonlinear_problem() {
         }
     }
     let (_, path) = shoot(c1, true);
+    let peak = path.iter().fold(0.0f64, |m, x| m.max(x.1.abs()));
     let mut worst = 0.0f64;
     for (r, ur) in p.r.iter().zip(&p.radial).skip(1) {
         // nearest shooting point (the shooting grid is 50x finer)
         let i = path.partition_point(|(x, _)| x < r).min(path.len() - 1);
-        worst = worst.max((ur - path[i].1).abs() / w);
+        worst = worst.max((ur - path[i].1).abs() / peak);
     }
     eprintln!(
-        "nonlinear check: max difference {worst:e} of w, Newton iterations {}",
+        "nonlinear check: max difference {worst:e} of max |u_r| = {peak:.4}, Newton iterations {}",
         p.iterations
     );
+    // the forcing dominates the wall motion
+    assert!(peak > 2.0 * w, "{peak}");
     assert!(worst < 1e-4, "{worst}");
     assert!(
         p.iterations >= 2,
@@ -393,98 +410,126 @@ fn pulsatile_sections(severity: f64) -> Vec<Section<f64>> {
     s.sections(&z).unwrap()
 }
 
-/// First zero of the Bessel function J1: below it the linearised radial
-/// operator (a Helmholtz-type operator for converging sections) is definite.
-const J1_FIRST_ZERO: f64 = 3.831_705_970_207_512;
+/// Zeros of the Bessel function J1: where -β passes j_{1,k}^2 the
+/// linearised radial operator of the momentum ODE is singular.
+const J1_ZEROS: [f64; 2] = [3.831_705_970_207_512, 7.015_586_669_815_619];
 
-/// On the paper's geometries: in the steady state the reconstruction is
-/// u_r = 0 (the wall does not move; no iteration needed). In a pulsatile
-/// state Newton reaches 1e-12 within 10 iterations wherever the local
-/// parameter |β(0)| = R^2 |u_z(0) ∂z ln R0|/ν stays below the first Bessel
-/// resonance j_{1,1}^2; beyond it the problem can lose its solution and a
-/// typed error is returned (see docs/validation.md).
+/// The steady states of the paper's three cases (Newton, 100 x P5).
+fn steady_sections(severity: f64, z: &[f64]) -> Vec<Section<f64>> {
+    let mut s = SolverBuilder::new(ExtendedModel::new(common::cases::stenosis(severity, GAMMA)))
+        .elements(100)
+        .degree(5)
+        .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
+        .outlet(BoundaryCondition::pressure(0.0))
+        .build()
+        .unwrap();
+    SteadySolver::default().solve(&mut s).unwrap();
+    s.sections(z).unwrap()
+}
+
+const SEVERITIES: [f64; 3] = [1.0 - 0.1394 / 0.18, 0.4, 0.5];
+
+/// On the paper's geometries, steady and pulsatile: every section either
+/// converges (residual <= 1e-12 within 10 iterations, u_r(0) = 0,
+/// u_r(R) = dR/dt) or, near a resonance of the linearised operator, returns
+/// the typed resonance error; Newton never fails otherwise. The forced
+/// equation gives a non-trivial steady profile where the lumen changes.
 #[test]
-fn newton_converges_on_the_paper_cases() {
+fn momentum_ode_on_the_paper_cases() {
     let m = MomentumReconstruction::new(PowerLawProfile::from_gamma(GAMMA).unwrap(), 0.04, 6.0)
         .unwrap()
         .with_newton(1e-12, 10)
         .unwrap();
-    // steady states: the wall is at rest
-    for severity in [1.0 - 0.1394 / 0.18, 0.4, 0.5] {
-        let mut s =
-            SolverBuilder::new(ExtendedModel::new(common::cases::stenosis(severity, GAMMA)))
-                .elements(30)
-                .degree(3)
-                .initial_condition(InitialCondition::UniformFlow(PI * 0.18f64.powi(2) * 22.5))
-                .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
-                .outlet(BoundaryCondition::pressure(0.0))
-                .build()
-                .unwrap();
-        s.run_to_steady(SteadyCriterion {
-            tolerance: 1e-3,
-            max_time: 2.0,
-        })
-        .unwrap();
-        let z: Vec<f64> = (0..=60).map(|i| 0.1 * i as f64).collect();
-        for sec in s.sections(&z).unwrap() {
-            let p = m.solve(&sec).unwrap();
-            assert!(p.residual <= 1e-12 && p.iterations <= 10);
-            let scale = sec.velocity() * sec.radius() / 6.0;
-            // u_r is of the size of the (residual) wall motion, i.e. tiny
-            let worst = p.radial.iter().fold(0.0f64, |a, u| a.max(u.abs()));
+    let z: Vec<f64> = (0..=300).map(|i| 0.02 * i as f64).collect();
+    let (mut converged, mut resonant, mut worst_iterations) = (0, 0, 0);
+    let mut classify = |s: &Section<f64>| match m.solve(s) {
+        Ok(p) => {
             assert!(
-                worst <= 1e-2 * scale + sec.wall_velocity().abs() * 2.0,
-                "{worst}"
+                p.residual <= 1e-12 && p.iterations <= 10,
+                "z = {}: {p:?}",
+                s.z
             );
+            assert_eq!(p.radial[0], 0.0);
+            let wall = *p.radial.last().unwrap();
+            let rt = s.wall_velocity();
+            assert!((wall - rt).abs() <= 1e-12 * rt.abs().max(1e-300));
+            assert!(p.resonance_margin >= 0.02);
+            worst_iterations = worst_iterations.max(p.iterations);
+            converged += 1;
         }
-    }
-    // pulsatile states
-    let closure = PowerLawProfile::from_gamma(GAMMA).unwrap();
-    let (mut below, mut above, mut above_failed, mut worst_iterations) = (0, 0, 0, 0);
-    for severity in [1.0 - 0.1394 / 0.18, 0.4, 0.5] {
+        Err(Error::RadialResonance { margin, mode, .. }) => {
+            assert!(margin < 0.02 && mode >= 1, "z = {}", s.z);
+            resonant += 1;
+        }
+        Err(e) => panic!("z = {}: {e}", s.z),
+    };
+    for severity in SEVERITIES {
+        for s in steady_sections(severity, &z) {
+            classify(&s);
+        }
         for s in pulsatile_sections(severity) {
-            let beta0 = s.radius().powi(2)
-                * s.velocity()
-                * closure.profile(0.0)
-                * (s.reference_radius_z / s.reference_radius).abs()
-                / 0.04;
-            match m.solve(&s) {
-                Ok(p) => {
-                    assert!(
-                        p.residual <= 1e-12 && p.iterations <= 10,
-                        "z = {}: {p:?}",
-                        s.z
-                    );
-                    assert_eq!(p.radial[0], 0.0);
-                    let wall = *p.radial.last().unwrap();
-                    assert!(
-                        (wall - s.wall_velocity()).abs()
-                            <= 1e-12 * s.wall_velocity().abs().max(1e-300)
-                    );
-                    worst_iterations = worst_iterations.max(p.iterations);
-                    if beta0 < J1_FIRST_ZERO.powi(2) {
-                        below += 1
-                    } else {
-                        above += 1
-                    }
-                }
-                Err(Error::RadialNotConverged { .. }) => {
-                    assert!(
-                        beta0 >= J1_FIRST_ZERO.powi(2),
-                        "no convergence below the first resonance: z = {}, |β(0)| = {beta0}",
-                        s.z
-                    );
-                    above_failed += 1;
-                }
-                Err(e) => panic!("{e}"),
-            }
+            classify(&s);
         }
     }
     eprintln!(
-        "pulsatile: {below} sections below the resonance converged (worst {worst_iterations} \
-         iterations); above it {above} converged, {above_failed} failed"
+        "paper cases, steady and pulsatile: {converged} sections converged (at most \
+         {worst_iterations} iterations), {resonant} at a resonance"
     );
-    assert!(below > 100 && worst_iterations >= 1);
+    assert!(
+        converged >= 1070 && resonant <= 20,
+        "{converged} {resonant}"
+    );
+    // the 50 % case at the paper's probe lines: a real radial flow, inward
+    // upstream of the throat and outward downstream
+    let probes = steady_sections(0.5, &[2.16, 2.82]);
+    let peak = |s: &Section<f64>| {
+        let p = m.solve(s).unwrap();
+        p.radial
+            .iter()
+            .fold(0.0f64, |a, &v| if v.abs() > a.abs() { v } else { a })
+    };
+    let (up, down) = (peak(&probes[0]), peak(&probes[1]));
+    eprintln!("50 %: max |u_r| {up:.3} cm/s at z = 2.16, {down:.3} cm/s at z = 2.82");
+    assert!(up < -0.1 && down > 0.1, "{up} {down}");
+}
+
+/// With a plug profile (no forcing: its wall shear is zero) and a small
+/// wall velocity the problem is linear with constant β = -k^2: the solver
+/// refuses exactly around the Bessel resonances k = j_{1,1}, j_{1,2} and
+/// names them, and solves on either side.
+#[test]
+fn momentum_ode_reports_the_bessel_resonances() {
+    let (radius, u, nu, r0) = (0.15, 40.0, 0.04, 0.15);
+    let m = MomentumReconstruction::new(Plug, nu, 6.0).unwrap();
+    // β = R^2 U ∂z ln R0/ν = -k^2
+    let section_for = |k: f64| {
+        let dln = -k * k * nu / (radius * radius * u);
+        section(radius, u, 1e-6, r0, dln * r0)
+    };
+    for (mode, zero) in J1_ZEROS.iter().enumerate() {
+        match m.solve(&section_for(*zero)) {
+            Err(Error::RadialResonance {
+                mode: named,
+                margin,
+                beta_axis,
+                ..
+            }) => {
+                eprintln!(
+                    "k = j_1,{}: resonance {named}, margin {margin:.1e}, beta(0) {beta_axis:.3}",
+                    mode + 1
+                );
+                assert_eq!(named, mode + 1);
+                assert!(margin < 1e-3);
+                assert!((beta_axis + zero * zero).abs() < 1e-9 * zero * zero);
+            }
+            other => panic!("k = {zero}: expected a resonance, got {other:?}"),
+        }
+        for (factor, passed) in [(0.9, mode), (1.1, mode + 1)] {
+            let p = m.solve(&section_for(factor * zero)).unwrap();
+            assert_eq!(p.resonances_passed, passed, "k = {factor} j_1,{}", mode + 1);
+            assert!(p.resonance_margin > 0.02);
+        }
+    }
 }
 
 /// Second-order convergence under r-grid refinement.
@@ -542,5 +587,118 @@ fn momentum_ode_is_unit_independent() {
     let scale = cgs.radial.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     for (a, b) in cgs.radial.iter().zip(&si.radial) {
         assert!((a * 0.01 - b).abs() <= 1e-9 * scale * 0.01);
+    }
+}
+
+// ---------------------------------------------------------------------------
+// The paper code's ODE
+// ---------------------------------------------------------------------------
+
+use bloodflow1d::radial::{PaperCodeReconstruction, Reconstruction};
+
+/// An independent integration of the ODE of the paper's MATLAB code,
+/// written from the code: for x in [1e-4, R], y(1e-4) = 0, y(R) = 0,
+///
+///   y'' = (y Re/U_r - R0/x) y' + (2 y Re u_z (1 - x^2/R^2)/(R0 U_r)
+///         - 4 u_z/R) R0' - R0 y/x^2,
+///
+/// Re = 0.1, u_z = 1.5 U, U_r = 1.5 U R0/L, u_r = U_r y. Classical RK4 in x
+/// on a geometric grid (the solution has a layer of width x0 at the start),
+/// secant iteration on y'(x0). Returns u_r at the given radii (0 below x0).
+fn paper_code_by_shooting(s: &Section<f64>, radii: &[f64]) -> Vec<f64> {
+    let (x0, re, length) = (1e-4, 0.1, 6.0);
+    let radius = s.radius();
+    let u = s.velocity();
+    let (r0, dr0) = (s.reference_radius, s.reference_radius_z);
+    let (uz, ur) = (1.5 * u, 1.5 * u * r0 / length);
+    let rhs = |x: f64, y: [f64; 2]| -> [f64; 2] {
+        [
+            y[1],
+            (y[0] * re / ur - r0 / x) * y[1]
+                + (2.0 * y[0] * re * uz * (1.0 - x * x / (radius * radius)) / (r0 * ur)
+                    - 4.0 * uz / radius)
+                    * dr0
+                - r0 * y[0] / (x * x),
+        ]
+    };
+    let steps = 40_000;
+    let q = (radius / x0).powf(1.0 / steps as f64);
+    let shoot = |slope: f64| -> Vec<(f64, [f64; 2])> {
+        let mut x = x0;
+        let mut y = [0.0, slope];
+        let mut path = vec![(x, y)];
+        for i in 0..steps {
+            let next = if i == steps - 1 { radius } else { x * q };
+            let h = next - x;
+            y = rk4_step(rhs, x, h, y);
+            x = next;
+            path.push((x, y));
+        }
+        path
+    };
+    let end = |slope: f64| shoot(slope).last().unwrap().1[0];
+    let (mut c0, mut c1) = (0.0, 1.0);
+    let (mut f0, mut f1) = (end(c0), end(c1));
+    for _ in 0..60 {
+        if f1 == f0 {
+            break;
+        }
+        let c2 = c1 - f1 * (c1 - c0) / (f1 - f0);
+        (c0, f0) = (c1, f1);
+        c1 = c2;
+        f1 = end(c1);
+        if f1.abs() < 1e-15 {
+            break;
+        }
+    }
+    let path = shoot(c1);
+    radii
+        .iter()
+        .map(|&r| {
+            if r < x0 {
+                return 0.0;
+            }
+            // cubic Hermite between the two grid points around r
+            let i = path
+                .partition_point(|(x, _)| *x < r)
+                .clamp(1, path.len() - 1);
+            let ((xa, ya), (xb, yb)) = (path[i - 1], path[i]);
+            let h = xb - xa;
+            let t = (r - xa) / h;
+            let (h00, h10) = (
+                2.0 * t.powi(3) - 3.0 * t * t + 1.0,
+                t.powi(3) - 2.0 * t * t + t,
+            );
+            let (h01, h11) = (-2.0 * t.powi(3) + 3.0 * t * t, t.powi(3) - t * t);
+            ur * (h00 * ya[0] + h10 * h * ya[1] + h01 * yb[0] + h11 * h * yb[1])
+        })
+        .collect()
+}
+
+/// The paper-code variant equals the independent integration of the same
+/// ODE to 1e-6 (of the profile's maximum) at the paper's probe lines of all
+/// three cases, on the example's steady states (Newton, 100 x P5).
+#[test]
+fn paper_code_variant_matches_an_independent_integration() {
+    let code =
+        PaperCodeReconstruction::new(PowerLawProfile::from_gamma(GAMMA).unwrap(), 6.0).unwrap();
+    for severity in SEVERITIES {
+        for s in steady_sections(severity, &[2.16, 2.82]) {
+            let radii: Vec<f64> = (0..=50).map(|j| s.radius() * j as f64 / 50.0).collect();
+            let ours = code.profile(&s, &radii).unwrap().radial;
+            let reference = paper_code_by_shooting(&s, &radii);
+            let peak = reference.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let worst = ours
+                .iter()
+                .zip(&reference)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            eprintln!(
+                "paper code, severity {severity:.3}, z = {}: max |u_r| {peak:.4} cm/s, \
+                 difference {:.1e} of it",
+                s.z,
+                worst / peak
+            );
+            assert!(peak > 0.1 && worst <= 1e-6 * peak, "{worst:e} of {peak}");
+        }
     }
 }

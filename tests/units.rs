@@ -114,15 +114,19 @@ fn cgs_and_si_runs_agree() {
             "u_r at {k}"
         );
     }
-    // momentum ODE: the steady wall barely moves, so u_r is tiny; compare on
-    // the scale of the kinematic radial velocity and relative to itself
+    // momentum ODE: the forced radial flow scales as a velocity too
+    let m_scale = si_momentum
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(m_scale > 1e-3 * ur_scale, "{m_scale}");
     for (a, b) in cgs_momentum
         .iter()
         .flatten()
         .zip(si_momentum.iter().flatten())
     {
         assert!(
-            (a * CM - b).abs() <= 1e-9 * ur_scale,
+            (a * CM - b).abs() <= 1e-9 * m_scale,
             "momentum u_r {a} vs {b}"
         );
     }

@@ -100,6 +100,8 @@ impl Method {
 
 #[derive(Clone, Debug)]
 pub struct Options {
+    /// Values of the example's own flags (see `parse`), by flag name.
+    pub extra: std::collections::BTreeMap<String, String>,
     pub cases: Vec<(String, f64)>,
     pub models: Vec<String>,
     pub gamma: f64,
@@ -111,20 +113,53 @@ pub struct Options {
     pub out: PathBuf,
 }
 
-pub fn usage() -> ! {
-    eprintln!(
+/// An example's own flag: name (without `--`), value placeholder, help.
+pub type Flag = (&'static str, &'static str, &'static str);
+
+fn usage_text(extra: &[Flag]) -> String {
+    let mut s = format!(
         "usage: {} [--case 23|40|50 | --severity S] \
-         [--model classical|extended|established|both|all] [--gamma G] [--nu NU] \
+         [--model classical|extended|extended-consistent|established|both|all] [--gamma G] [--nu NU] \
          [--elements N] [--degree K] [--method newton|march] [--tolerance TOL] [--out DIR] [--quick]",
         std::env::args().next().unwrap_or_default()
     );
+    for (name, value, _) in extra {
+        s += &format!(" [--{name} {value}]");
+    }
+    s += "\n\n  --case C         the paper's case: 23, 40 or 50 (repeatable)\n\
+          \x20 --severity S     any severity in (0, 1) instead\n\
+          \x20 --model M        classical, extended, extended-consistent (p = p1 - p2),\n\
+          \x20                  established, both (classical and extended) or all\n\
+          \x20 --gamma G        profile exponent (default 9)\n\
+          \x20 --nu NU          kinematic viscosity in cm^2/s (default 0.04)\n\
+          \x20 --elements N     elements (default 100)\n\
+          \x20 --degree K       polynomial degree (default 5)\n\
+          \x20 --method M       newton (default) or march\n\
+          \x20 --tolerance TOL  steady residual per second (default 1e-8 Newton, 1e-6 march)\n\
+          \x20 --out DIR        output folder\n\
+          \x20 --quick          coarse mesh, for a smoke test (not converged)\n";
+    for (name, value, help) in extra {
+        s += &format!("  --{name} {value}  {help}\n");
+    }
+    s
+}
+
+pub fn usage(extra: &[Flag]) -> ! {
+    eprintln!("{}", usage_text(extra));
     std::process::exit(2)
 }
 
-/// Parses the flags shared by the examples; `cases`, `model` and `out` are
-/// the defaults when the flags are absent.
-pub fn parse(default_cases: &[&str], default_model: &str, default_out: &str) -> Options {
+/// Parses the flags shared by the examples and the example's own `extra`
+/// flags; `cases`, `model` and `out` are the defaults when the flags are
+/// absent.
+pub fn parse(
+    default_cases: &[&str],
+    default_model: &str,
+    default_out: &str,
+    extra: &[Flag],
+) -> Options {
     let mut o = Options {
+        extra: Default::default(),
         cases: vec![],
         models: vec![],
         gamma: 9.0,
@@ -141,20 +176,20 @@ pub fn parse(default_cases: &[&str], default_model: &str, default_out: &str) -> 
     let num = |v: Option<String>, name: &str| -> f64 {
         v.and_then(|s| s.parse().ok()).unwrap_or_else(|| {
             eprintln!("--{name} needs a number");
-            usage()
+            usage(extra)
         })
     };
     while let Some(a) = args.next() {
         match a.as_str() {
             "--case" => {
-                let c = args.next().unwrap_or_else(|| usage());
-                o.cases.push((c.clone(), case_severity(&c)));
+                let c = args.next().unwrap_or_else(|| usage(extra));
+                o.cases.push((c.clone(), case_severity(&c, extra)));
             }
             "--severity" => {
                 let s = num(args.next(), "severity");
                 o.cases.push((format!("s{s}"), s));
             }
-            "--model" => model = args.next().unwrap_or_else(|| usage()),
+            "--model" => model = args.next().unwrap_or_else(|| usage(extra)),
             "--gamma" => o.gamma = num(args.next(), "gamma"),
             "--nu" => o.nu = num(args.next(), "nu"),
             "--elements" => o.elements = num(args.next(), "elements") as usize,
@@ -166,30 +201,39 @@ pub fn parse(default_cases: &[&str], default_model: &str, default_out: &str) -> 
                     Some("march") => Method::March,
                     _ => {
                         eprintln!("--method must be newton or march");
-                        usage()
+                        usage(extra)
                     }
                 }
             }
-            "--out" => o.out = PathBuf::from(args.next().unwrap_or_else(|| usage())),
+            "--out" => o.out = PathBuf::from(args.next().unwrap_or_else(|| usage(extra))),
             "--quick" => quick = true,
-            "--help" | "-h" => usage(),
-            other => {
-                eprintln!("unknown argument {other}");
-                usage()
+            "--help" | "-h" => {
+                println!("{}", usage_text(extra));
+                std::process::exit(0)
             }
+            other => match extra.iter().find(|f| other == format!("--{}", f.0)) {
+                Some((name, _, _)) => {
+                    let v = args.next().unwrap_or_else(|| usage(extra));
+                    o.extra.insert(name.to_string(), v);
+                }
+                None => {
+                    eprintln!("unknown argument {other}");
+                    usage(extra)
+                }
+            },
         }
     }
     if o.cases.is_empty() {
         o.cases = default_cases
             .iter()
-            .map(|c| (c.to_string(), case_severity(c)))
+            .map(|c| (c.to_string(), case_severity(c, extra)))
             .collect();
     }
     o.models = match model.as_str() {
         "both" => vec!["classical".into(), "extended".into()],
         "all" => vec!["classical".into(), "extended".into(), "established".into()],
-        "classical" | "extended" | "established" => vec![model],
-        _ => usage(),
+        "classical" | "extended" | "extended-consistent" | "established" => vec![model],
+        _ => usage(extra),
     };
     if o.tolerance.is_nan() {
         // residual (relative change per second) at which a run counts as steady
@@ -213,14 +257,14 @@ pub fn parse(default_cases: &[&str], default_model: &str, default_out: &str) -> 
 }
 
 /// Severity of the paper's named cases ("23" means Rmin = 0.1394 cm).
-pub fn case_severity(case: &str) -> f64 {
+pub fn case_severity(case: &str, extra: &[Flag]) -> f64 {
     match case {
         "23" => 1.0 - 0.1394 / RMAX,
         "40" => 0.40,
         "50" => 0.50,
         _ => {
             eprintln!("--case must be 23, 40 or 50");
-            usage()
+            usage(extra)
         }
     }
 }
@@ -303,6 +347,12 @@ pub fn run<V: SteadyVisitor>(
     match model {
         "classical" => solve(ClassicalModel::new(v), case, o, visitor),
         "extended" => solve(ExtendedModel::new(v), case, o, visitor),
+        "extended-consistent" => solve(
+            ExtendedModel::new(v).with_wall_traction(WallTraction::Consistent),
+            case,
+            o,
+            visitor,
+        ),
         _ => {
             let friction = v.friction_coefficient();
             solve(
