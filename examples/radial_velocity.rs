@@ -63,6 +63,7 @@ const FLAGS: [Flag; 2] = [
 type Radial = Result<Vec<f64>, String>;
 
 struct Plane {
+    section: Section<f64>,
     z: f64,
     radius: f64,
     /// u_z (closure profile) at the PROFILE_NR radii.
@@ -71,8 +72,6 @@ struct Plane {
     /// PROFILE_NR radii and at the FINE_NR radii.
     coarse: Vec<Radial>,
     fine: Vec<Radial>,
-    /// u_r of each method at the 3D bins' centres.
-    at_bins: Vec<Radial>,
 }
 
 struct Output {
@@ -88,15 +87,27 @@ struct Reconstruct {
     method: ReconstructionMethod,
 }
 
+impl Reconstruct {
+    /// u_r of the three reconstructions (in ReconstructionMethod::ALL order).
+    fn all(&self, s: &Section<f64>, radii: &[f64]) -> Result<Vec<Radial>, Error> {
+        let closure = PowerLawProfile::from_gamma(self.gamma)?;
+        Ok(vec![
+            evaluate(&KinematicReconstruction::new(closure), s, radii),
+            evaluate(
+                &MomentumReconstruction::new(closure, self.nu, LENGTH)?,
+                s,
+                radii,
+            ),
+            evaluate(&PaperCodeReconstruction::new(closure, LENGTH)?, s, radii),
+        ])
+    }
+}
+
 fn evaluate(recon: &impl Reconstruction<f64>, s: &Section<f64>, radii: &[f64]) -> Radial {
     recon
         .profile(s, radii)
         .map(|p| p.radial)
         .map_err(|e| e.to_string())
-}
-
-fn bin_centres() -> Vec<f64> {
-    (0..BINS).map(|b| (b as f64 + 0.5) / BINS as f64).collect()
 }
 
 impl SteadyVisitor for Reconstruct {
@@ -138,14 +149,6 @@ impl SteadyVisitor for Reconstruct {
             let radius = s.radius();
             let coarse_r = wall_following_radii(radius, PROFILE_NR);
             let fine_r = wall_following_radii(radius, FINE_NR);
-            let bins_r: Vec<f64> = bin_centres().iter().map(|x| x * radius).collect();
-            let all = |radii: &[f64]| -> Vec<Radial> {
-                vec![
-                    evaluate(&kinematic, &s, radii),
-                    evaluate(&momentum, &s, radii),
-                    evaluate(&code, &s, radii),
-                ]
-            };
             if let Ok(p) = momentum.solve(&s) {
                 eprintln!(
                     "momentum ODE at z = {}: {} Newton iterations, residual {:.1e}, \
@@ -154,12 +157,12 @@ impl SteadyVisitor for Reconstruct {
                 );
             }
             planes.push(Plane {
+                section: s,
                 z: s.z,
                 radius,
                 axial: kinematic.profile(&s, &coarse_r)?.axial,
-                coarse: all(&coarse_r),
-                fine: all(&fine_r),
-                at_bins: all(&bins_r),
+                coarse: self.all(&s, &coarse_r)?,
+                fine: self.all(&s, &fine_r)?,
             });
         }
         Ok(Output {
@@ -172,9 +175,10 @@ impl SteadyVisitor for Reconstruct {
 }
 
 /// The 3D u_r at one plane, binned in r/R0 (each node normalised by the
-/// reference radius at its own z): (mean u_r, nodes) per bin.
+/// reference radius at its own z): mean u_r, mean r/R0 and nodes per bin.
 struct Binned {
     mean: Vec<f64>,
+    position: Vec<f64>,
     count: Vec<usize>,
 }
 
@@ -202,6 +206,7 @@ fn read_fsi3d(
         col("u_r")?,
     );
     let mut sum = [0.0; BINS];
+    let mut at = [0.0; BINS];
     let mut count = vec![0usize; BINS];
     for line in lines {
         let f: Vec<&str> = line.split(',').collect();
@@ -216,14 +221,20 @@ fn read_fsi3d(
         let xi = r / geometry.radius(z);
         let b = ((xi * BINS as f64) as usize).min(BINS - 1);
         sum[b] += ur;
+        at[b] += xi;
         count[b] += 1;
     }
-    let mean = sum
-        .iter()
-        .zip(&count)
-        .map(|(s, &n)| if n > 0 { s / n as f64 } else { f64::NAN })
-        .collect();
-    Ok(Binned { mean, count })
+    let average = |v: &[f64]| -> Vec<f64> {
+        v.iter()
+            .zip(&count)
+            .map(|(s, &n)| if n > 0 { s / n as f64 } else { f64::NAN })
+            .collect()
+    };
+    Ok(Binned {
+        mean: average(&sum),
+        position: average(&at),
+        count,
+    })
 }
 
 /// The largest |u| of a profile on radii j/(n-1) R and its r/R.
@@ -390,11 +401,11 @@ fn profiles_plot(
         if let Some(b) = data {
             chart
                 .draw_series(
-                    bin_centres()
-                        .into_iter()
+                    b.position
+                        .iter()
                         .zip(&b.mean)
                         .filter(|(_, v)| v.is_finite())
-                        .map(|(x, v)| Circle::new((x, *v), 5, BLACK.filled())),
+                        .map(|(x, v)| Circle::new((*x, *v), 5, BLACK.filled())),
                 )?
                 .label("3D FSI (binned)")
                 .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.filled()));
@@ -448,17 +459,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 method.name(),
                 dir.display()
             );
-            let out = common::run(
-                model,
-                case,
-                *severity,
-                &o,
-                &Reconstruct {
-                    gamma: o.gamma,
-                    nu: o.nu,
-                    method,
-                },
-            )?;
+            let recon = Reconstruct {
+                gamma: o.gamma,
+                nu: o.nu,
+                method,
+            };
+            let out = common::run(model, case, *severity, &o, &recon)?;
             let tag = |key: &str| {
                 if several {
                     format!("{model}_{case}_{key}")
@@ -514,8 +520,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     }
                 })
                 .collect();
-            let mut table =
-                String::from("z,r_over_R,nodes,u_r_3d,u_r_kinematic,u_r_momentum,u_r_paper_code\n");
+            let mut table = String::from(
+                "z,bin,r_over_R,nodes,u_r_3d,u_r_kinematic,u_r_momentum,u_r_paper_code\n",
+            );
             for (p, data) in out.planes.iter().zip(&fsi) {
                 let zt = format!("z{}", p.z);
                 let key = |m: &ReconstructionMethod| m.name().replace('-', "_");
@@ -543,14 +550,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         a
                     }
                 });
-                let centres = bin_centres();
                 println!("{}={u:.6e}", tag(&format!("ur_peak_3d_{zt}")));
                 println!(
                     "{}={:.4}",
                     tag(&format!("ur_peak_r_over_R_3d_{zt}")),
-                    centres[j]
+                    b.position[j]
                 );
-                for (m, radial) in ReconstructionMethod::ALL.iter().zip(&p.at_bins) {
+                // the reconstructions where the nodes of each bin sit (the
+                // outer bin's are mostly on the wall)
+                let radii: Vec<f64> = b
+                    .position
+                    .iter()
+                    .map(|x| {
+                        if x.is_finite() {
+                            x.min(1.0) * p.radius
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect();
+                let at_bins = recon.all(&p.section, &radii)?;
+                for (m, radial) in ReconstructionMethod::ALL.iter().zip(&at_bins) {
                     if let Ok(v) = radial {
                         // root-mean-square difference over the bins with data,
                         // relative to the 3D peak
@@ -567,11 +587,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     }
                 }
                 for k in 0..BINS {
-                    let v = |m: usize| p.at_bins[m].as_ref().map(|v| v[k]).unwrap_or(f64::NAN);
+                    let v = |m: usize| {
+                        let x = at_bins[m].as_ref().map(|v| v[k]).unwrap_or(f64::NAN);
+                        if b.count[k] > 0 { x } else { f64::NAN }
+                    };
                     table += &format!(
-                        "{},{},{},{:e},{:e},{:e},{:e}\n",
+                        "{},{:.1}-{:.1},{:.4},{},{:e},{:e},{:e},{:e}\n",
                         p.z,
-                        centres[k],
+                        k as f64 / BINS as f64,
+                        (k + 1) as f64 / BINS as f64,
+                        b.position[k],
                         b.count[k],
                         b.mean[k],
                         v(0),

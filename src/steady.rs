@@ -126,7 +126,8 @@ pub struct NewtonReport {
     pub pseudo_time_steps: Vec<f64>,
     /// Final residual.
     pub residual: f64,
-    /// Estimated round-off floor of the residual at the final state.
+    /// Estimated round-off floor of the residual (at the last state whose
+    /// Jacobian was assembled: the final one or the one before it).
     pub floor: f64,
     /// The requested tolerance.
     pub tolerance: f64,
@@ -302,17 +303,27 @@ impl SteadySolver {
                 history,
             }
         };
+        // the floor of the previous iterate: it changes little from one
+        // iterate to the next, and checking against it first saves the
+        // Jacobian of the final state
+        let mut known_floor: Option<f64> = None;
+        let target_of = |floor: f64| self.tolerance.max(self.round_off_factor * floor);
         let (floor, target) = loop {
+            if let Some(floor) = known_floor
+                && res <= target_of(floor)
+            {
+                break (floor, target_of(floor));
+            }
             solver.operator_mut().jacobian_into(t, &u, &mut jac)?;
             let floor = round_off_floor(&u[..n], speed, &jac, &mut scratch);
+            known_floor = Some(floor);
             if res <= best.0 {
                 best.0 = res;
                 best.1.copy_from_slice(&u);
                 best.2 = floor;
             }
-            let target = self.tolerance.max(self.round_off_factor * floor);
-            if res <= target {
-                break (floor, target);
+            if res <= target_of(floor) {
+                break (floor, target_of(floor));
             }
             if iterations == self.max_iterations || !res.is_finite() {
                 solver.set_state_vector(&best.1)?;

@@ -22,11 +22,11 @@
 //! depends on units, except [`PaperCodeReconstruction`], which reproduces a
 //! code written for CGS.
 
-mod field;
-mod kinematic;
+pub mod field;
+pub mod kinematic;
 pub(crate) mod linalg;
-mod momentum;
-mod paper_code;
+pub mod momentum;
+pub mod paper_code;
 
 pub use field::{RadialField, wall_following_radii};
 pub use kinematic::{FlowDivergence, KinematicReconstruction};
