@@ -29,8 +29,8 @@ use std::path::{Path, PathBuf};
 
 use bloodflow1d::prelude::*;
 use bloodflow1d::radial::{
-    KinematicReconstruction, MomentumReconstruction, PaperCodeReconstruction, RadialField,
-    Reconstruction, ReconstructionMethod, Section, wall_following_radii,
+    KinematicReconstruction, MomentumReconstruction, RadialField, Reconstruction,
+    ReconstructionMethod, Section, wall_following_radii,
 };
 use bloodflow1d::solver::write_samples_csv;
 use common::{Flag, LENGTH, RMAX, SAMPLES, SteadyVisitor};
@@ -88,18 +88,16 @@ struct Reconstruct {
 }
 
 impl Reconstruct {
+    fn build(&self, method: ReconstructionMethod) -> Result<Box<dyn Reconstruction<f64>>, Error> {
+        method.reconstruction(PowerLawProfile::from_gamma(self.gamma)?, self.nu, LENGTH)
+    }
+
     /// u_r of the three reconstructions (in ReconstructionMethod::ALL order).
     fn all(&self, s: &Section<f64>, radii: &[f64]) -> Result<Vec<Radial>, Error> {
-        let closure = PowerLawProfile::from_gamma(self.gamma)?;
-        Ok(vec![
-            evaluate(&KinematicReconstruction::new(closure), s, radii),
-            evaluate(
-                &MomentumReconstruction::new(closure, self.nu, LENGTH)?,
-                s,
-                radii,
-            ),
-            evaluate(&PaperCodeReconstruction::new(closure, LENGTH)?, s, radii),
-        ])
+        ReconstructionMethod::ALL
+            .iter()
+            .map(|&m| Ok(evaluate(&self.build(m)?, s, radii)))
+            .collect()
     }
 }
 
@@ -124,7 +122,6 @@ impl SteadyVisitor for Reconstruct {
         let closure = PowerLawProfile::from_gamma(self.gamma)?;
         let kinematic = KinematicReconstruction::new(closure);
         let momentum = MomentumReconstruction::new(closure, self.nu, LENGTH)?;
-        let code = PaperCodeReconstruction::new(closure, LENGTH)?;
         let z: Vec<f64> = (0..FIELD_NZ)
             .map(|i| LENGTH * i as f64 / (FIELD_NZ - 1) as f64)
             .collect();
@@ -133,17 +130,12 @@ impl SteadyVisitor for Reconstruct {
             .iter()
             .map(|&z| solver.evaluate(z).map(|s| s.pressure))
             .collect::<Result<Vec<_>, _>>()?;
-        let (field, gaps) = match self.method {
-            ReconstructionMethod::Kinematic => RadialField::from_sections_skipping_resonances(
-                &kinematic, &sections, &pressure, FIELD_NR,
-            )?,
-            ReconstructionMethod::Momentum => RadialField::from_sections_skipping_resonances(
-                &momentum, &sections, &pressure, FIELD_NR,
-            )?,
-            ReconstructionMethod::PaperCode => RadialField::from_sections_skipping_resonances(
-                &code, &sections, &pressure, FIELD_NR,
-            )?,
-        };
+        let (field, gaps) = RadialField::from_sections_skipping_resonances(
+            &self.build(self.method)?,
+            &sections,
+            &pressure,
+            FIELD_NR,
+        )?;
         let mut planes = Vec::new();
         for s in solver.sections(&PROBES)? {
             let radius = s.radius();

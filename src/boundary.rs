@@ -273,7 +273,7 @@ impl<T: Real> BoundaryCondition<T> {
                 // the reference state: u_b is where the incoming-family
                 // curve through u_i meets the outgoing-family curve through
                 // the reference.
-                let rest = match self {
+                let reference = match self {
                     Self::NonReflectingAbout(r) => *r,
                     _ => State::new(model.reference_area(p), T::zero()),
                 };
@@ -283,9 +283,9 @@ impl<T: Real> BoundaryCondition<T> {
                     family,
                     interior,
                     p,
-                    |u| u[1] - curve_to_area(model, out, &rest, u[0], p)[1],
+                    |u| u[1] - curve_to_area(model, out, &reference, u[0], p)[1],
                     |u| {
-                        let v = curve_to_area(model, out, &rest, u[0], p);
+                        let v = curve_to_area(model, out, &reference, u[0], p);
                         eigenvalue(model, family, u[0], u[1], p)
                             - eigenvalue(model, out, v[0], v[1], p)
                     },

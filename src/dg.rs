@@ -232,22 +232,26 @@ where
     pub fn boundaries_mut(&mut self) -> (&mut B, &mut B) {
         (&mut self.left, &mut self.right)
     }
-    /// The traces of the discrete solution `u` at z = 0 and z = L.
-    pub fn end_traces(&self, u: &[T]) -> (State<T>, State<T>) {
+    /// The traces of the discrete solution `u` in element `e`: (u_h at its
+    /// left end, u_h at its right end), i.e. Σ (-1)^j c_j and Σ c_j.
+    pub fn element_traces(&self, u: &[T], e: usize) -> (State<T>, State<T>) {
         let m = self.element.modes();
-        let last = self.mesh.elements() - 1;
         let (mut left, mut right) = (State::zeros(), State::zeros());
         for j in 0..m {
-            let c0 = State::new(u[2 * j], u[2 * j + 1]);
-            let c1 = State::new(u[(last * m + j) * 2], u[(last * m + j) * 2 + 1]);
+            let c = State::new(u[(e * m + j) * 2], u[(e * m + j) * 2 + 1]);
             if j % 2 == 0 {
-                left += c0;
+                left += c;
             } else {
-                left -= c0;
+                left -= c;
             }
-            right += c1;
+            right += c;
         }
         (left, right)
+    }
+    /// The traces of the discrete solution `u` at z = 0 and z = L.
+    pub fn end_traces(&self, u: &[T]) -> (State<T>, State<T>) {
+        let last = self.mesh.elements() - 1;
+        (self.element_traces(u, 0).0, self.element_traces(u, last).1)
     }
     /// Number of DG coefficients (without the bookkeeping slots).
     pub fn coefficients(&self) -> usize {
@@ -539,15 +543,8 @@ where
             }
         };
         let trace = |e: usize, right: bool| {
-            let mut s = State::zeros();
-            for j in 0..m {
-                if right {
-                    s += coef(e, j);
-                } else {
-                    s += coef(e, j) * sign(j);
-                }
-            }
-            s
+            let (l, r) = self.element_traces(u, e);
+            if right { r } else { l }
         };
         let half = T::of(0.5);
         let row_scale = |e: usize, j: usize| T::of_usize(2 * j + 1) * half * self.inv_half_width[e];

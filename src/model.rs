@@ -143,6 +143,17 @@ pub enum WallTraction {
     Consistent,
 }
 
+impl WallTraction {
+    /// The sign σ of p2 in p = p1 + σ p2 (1 for the paper's, -1 for the
+    /// consistent traction).
+    pub fn sign<T: Real>(self) -> T {
+        match self {
+            Self::Paper => T::one(),
+            Self::Consistent => -T::one(),
+        }
+    }
+}
+
 impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> ClassicalModel<T, G, W, C> {
     /// The classical model of a vessel.
     pub fn new(vessel: Vessel<T, G, W, C>) -> Self {
@@ -167,21 +178,18 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> ExtendedModel<T, G, 
             alpha: vessel.closure.alpha(),
             friction: vessel.friction_coefficient(),
             traction: WallTraction::Paper,
-            shear: vessel.closure.wall_shear_factor(),
-            shear_viscosity: vessel.closure.wall_shear_factor()
-                * vessel.fluid.kinematic_viscosity(),
+            shear: T::zero(),
+            shear_viscosity: T::zero(),
             inv_density: T::one() / vessel.fluid.density(),
             vessel,
         }
+        .with_wall_traction(WallTraction::Paper)
     }
 
     /// Chooses the wall traction (the sign of p2).
     pub fn with_wall_traction(mut self, traction: WallTraction) -> Self {
         let s = self.vessel.closure.wall_shear_factor();
-        let sign = match traction {
-            WallTraction::Paper => T::one(),
-            WallTraction::Consistent => -T::one(),
-        };
+        let sign = traction.sign::<T>();
         self.traction = traction;
         self.shear = sign * s;
         self.shear_viscosity = sign * s * self.vessel.fluid.kinematic_viscosity();

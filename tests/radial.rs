@@ -242,6 +242,22 @@ fn rk4_step(f: impl Fn(f64, [f64; 2]) -> [f64; 2], x: f64, h: f64, y: [f64; 2]) 
     [0, 1].map(|c| y[c] + h / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c]))
 }
 
+/// The root of f by the secant method from c0, c1: stops when |f| <= tol,
+/// when two values coincide, or after 60 iterations.
+fn secant(f: impl Fn(f64) -> f64, mut c0: f64, mut c1: f64, tol: f64) -> f64 {
+    let (mut f0, mut f1) = (f(c0), f(c1));
+    for _ in 0..60 {
+        if f1 == f0 || f1.abs() <= tol {
+            break;
+        }
+        let c2 = c1 - f1 * (c1 - c0) / (f1 - f0);
+        (c0, f0) = (c1, f1);
+        c1 = c2;
+        f1 = f(c1);
+    }
+    c1
+}
+
 /// Plug flow φ ≡ 1 (not no-slip, but it makes β constant for an analytic check).
 #[derive(Debug, Clone, Copy)]
 struct Plug;
@@ -359,20 +375,7 @@ fn momentum_ode_matches_shooting_for_the_nonlinear_problem() {
     // solution (the problem can have several solutions; this picks the
     // same one, whose equation the shooting then checks independently)
     let slope = p.radial[1] / p.r[1];
-    let (mut c0, mut c1) = (slope, 1.01 * slope);
-    let (mut f0, mut f1) = (shoot(c0, false).0 - w, shoot(c1, false).0 - w);
-    for _ in 0..50 {
-        if f1 == f0 {
-            break;
-        }
-        let c2 = c1 - f1 * (c1 - c0) / (f1 - f0);
-        (c0, f0) = (c1, f1);
-        c1 = c2;
-        f1 = shoot(c1, false).0 - w;
-        if f1.abs() < 1e-14 * w {
-            break;
-        }
-    }
+    let c1 = secant(|c| shoot(c, false).0 - w, slope, 1.01 * slope, 1e-14 * w);
     let (_, path) = shoot(c1, true);
     let peak = path.iter().fold(0.0f64, |m, x| m.max(x.1.abs()));
     let mut worst = 0.0f64;
@@ -637,21 +640,7 @@ fn paper_code_by_shooting(s: &Section<f64>, radii: &[f64]) -> Vec<f64> {
         path
     };
     let end = |slope: f64| shoot(slope).last().unwrap().1[0];
-    let (mut c0, mut c1) = (0.0, 1.0);
-    let (mut f0, mut f1) = (end(c0), end(c1));
-    for _ in 0..60 {
-        if f1 == f0 {
-            break;
-        }
-        let c2 = c1 - f1 * (c1 - c0) / (f1 - f0);
-        (c0, f0) = (c1, f1);
-        c1 = c2;
-        f1 = end(c1);
-        if f1.abs() < 1e-15 {
-            break;
-        }
-    }
-    let path = shoot(c1);
+    let path = shoot(secant(end, 0.0, 1.0, 1e-15));
     radii
         .iter()
         .map(|&r| {

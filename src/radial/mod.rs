@@ -137,6 +137,15 @@ impl<T: Real, R: Reconstruction<T> + ?Sized> Reconstruction<T> for &R {
     }
 }
 
+impl<T: Real, R: Reconstruction<T> + ?Sized> Reconstruction<T> for Box<R> {
+    fn name(&self) -> &'static str {
+        (**self).name()
+    }
+    fn profile(&self, section: &Section<T>, r: &[T]) -> Result<Profile<T>, Error> {
+        (**self).profile(section, r)
+    }
+}
+
 /// The reconstructions by name, for a choice made at run time (a command
 /// line, a configuration file).
 ///
@@ -161,6 +170,41 @@ pub enum ReconstructionMethod {
 impl ReconstructionMethod {
     /// All methods, in the order of their documentation.
     pub const ALL: [Self; 3] = [Self::Kinematic, Self::Momentum, Self::PaperCode];
+
+    /// The reconstruction of this method with the given closure, for a
+    /// fluid of kinematic viscosity ν (momentum ODE) in a vessel of length
+    /// L (the momentum ODE's velocity scale, the paper code's U_r).
+    ///
+    /// ```
+    /// use bloodflow1d::closure::PowerLawProfile;
+    /// use bloodflow1d::radial::{ReconstructionMethod, Section};
+    /// let closure = PowerLawProfile::from_gamma(9.0).unwrap();
+    /// let s = Section { z: 1.0, area: 0.1_f64, flow: 2.0, area_z: 0.0, flow_z: 0.0,
+    ///     area_t: 0.0, reference_radius: 0.18, reference_radius_z: 0.0 };
+    /// for m in ReconstructionMethod::ALL {
+    ///     let recon = m.reconstruction(closure, 0.04, 6.0).unwrap();
+    ///     assert_eq!(recon.name(), m.name());
+    ///     // a straight, steady section: no radial flow
+    ///     let p = recon.profile(&s, &[0.0, 0.05, s.radius()]).unwrap();
+    ///     assert!(p.radial.iter().all(|u| u.abs() < 1e-12));
+    /// }
+    /// ```
+    pub fn reconstruction<T: Real, C: crate::closure::Closure<T> + 'static>(
+        self,
+        closure: C,
+        kinematic_viscosity: f64,
+        length: f64,
+    ) -> Result<Box<dyn Reconstruction<T>>, Error> {
+        Ok(match self {
+            Self::Kinematic => Box::new(KinematicReconstruction::new(closure)),
+            Self::Momentum => Box::new(MomentumReconstruction::new(
+                closure,
+                kinematic_viscosity,
+                length,
+            )?),
+            Self::PaperCode => Box::new(PaperCodeReconstruction::new(closure, length)?),
+        })
+    }
 
     /// The name used on command lines and in output.
     pub fn name(self) -> &'static str {

@@ -184,10 +184,7 @@ impl<C> MomentumReconstruction<C> {
         let dln = (s.reference_radius_z / s.reference_radius).as_f64();
         let nu = self.kinematic_viscosity;
         let shear = self.closure.wall_shear_factor().as_f64();
-        let sigma = match self.traction {
-            WallTraction::Paper => 1.0,
-            WallTraction::Consistent => -1.0,
-        };
+        let sigma = self.traction.sign::<f64>();
         let r: Vec<T> = super::field::wall_following_radii(s.radius(), n + 1);
         let h = 1.0 / n as f64;
         let x = |j: usize| j as f64 * h;
@@ -242,15 +239,9 @@ impl<C> MomentumReconstruction<C> {
         let residual_of = |v: &[f64], f: &mut Vec<f64>| {
             f.clear();
             for j in 1..n {
-                let xj = x(j);
                 let (a, b, c) = (v[j - 1], v[j], v[j + 1]);
-                f.push(
-                    (c - 2.0 * b + a) + h * (c - a) / (2.0 * xj)
-                        - h * h * b / (xj * xj)
-                        - re * h * b * (c - a) / 2.0
-                        - h * h * beta[j] * b
-                        + h * h * forcing,
-                );
+                let (lo, di, up) = linear_stencil(&beta, h, j);
+                f.push(lo * a + di * b + up * c - re * h * b * (c - a) / 2.0 + h * h * forcing);
             }
             // v is in units of the radial velocity scale V: on a section
             // that drives almost no radial flow, v is tiny and the residual
@@ -275,12 +266,12 @@ impl<C> MomentumReconstruction<C> {
                 });
             }
             for j in 1..n {
-                let xj = x(j);
                 let (a, b, c) = (v[j - 1], v[j], v[j + 1]);
+                let (lo, di, up) = linear_stencil(&beta, h, j);
                 let row = j - 1;
-                lower[row] = 1.0 - h / (2.0 * xj) + re * h * b / 2.0;
-                diag[row] = -2.0 - h * h / (xj * xj) - re * h * (c - a) / 2.0 - h * h * beta[j];
-                upper[row] = 1.0 + h / (2.0 * xj) - re * h * b / 2.0;
+                lower[row] = lo + re * h * b / 2.0;
+                diag[row] = di - re * h * (c - a) / 2.0;
+                upper[row] = up - re * h * b / 2.0;
                 delta[row] = -f[row];
             }
             // lower[0] and upper[m - 1] are outside the matrix
@@ -329,21 +320,30 @@ impl<C> MomentumReconstruction<C> {
     }
 }
 
+/// Row j of the linear part of the discrete equations (multiplied by h^2),
+/// v'' + v'/x - v/x^2 - β v by central differences on x_j = j h: the
+/// coefficients of (v_{j-1}, v_j, v_{j+1}).
+fn linear_stencil(beta: &[f64], h: f64, j: usize) -> (f64, f64, f64) {
+    let x = j as f64 * h;
+    (
+        1.0 - h / (2.0 * x),
+        -2.0 - h * h / (x * x) - h * h * beta[j],
+        1.0 + h / (2.0 * x),
+    )
+}
+
 /// The linearised operator of the discrete problem about v = 0, rows
 /// j = 1..n-1 scaled to operator units (divided by h^2), made symmetric by
 /// the diagonal similarity that the positive products of its
 /// off-diagonals allow.
 fn linearised_operator(beta: &[f64], h: f64) -> SymmetricTridiagonal {
     let n = beta.len() - 1;
-    let x = |j: usize| j as f64 * h;
     let h2 = h * h;
-    let d = (1..n)
-        .map(|j| (-2.0 - h2 / (x(j) * x(j)) - h2 * beta[j]) / h2)
-        .collect();
+    let d = (1..n).map(|j| linear_stencil(beta, h, j).1 / h2).collect();
     let e = (1..n - 1)
         .map(|j| {
-            let upper = 1.0 + h / (2.0 * x(j));
-            let lower = 1.0 - h / (2.0 * x(j + 1));
+            let upper = linear_stencil(beta, h, j).2;
+            let lower = linear_stencil(beta, h, j + 1).0;
             (upper * lower).sqrt() / h2
         })
         .collect();

@@ -173,17 +173,18 @@ impl<C> PaperCodeReconstruction<C> {
         };
         let mut y = vec![0.0; m];
         let mut g = vec![0.0; m];
-        for iteration in 0..self.max_iterations {
+        let mut change = f64::INFINITY;
+        for _ in 0..self.max_iterations {
             residual(&y, &mut g);
+            let ys: Vec<f64> = (0..m).map(|i| apply(&d1, &y, i)).collect();
             let jac = Mat::<f64>::from_fn(m, m, |i, k| {
                 if i == 0 || i == m - 1 {
                     return if i == k { 1.0 } else { 0.0 };
                 }
-                let ys: f64 = apply(&d1, &y, i);
                 let shape = 1.0 - x[i] * x[i] / (radius * radius);
                 let mut v = d2[i * m + k] - d1[i * m + k] - (x[i] * c1 * y[i] - r0) * d1[i * m + k];
                 if i == k {
-                    v += -x[i] * c1 * ys - x[i] * x[i] * dr0 * c2 * shape + r0;
+                    v += -x[i] * c1 * ys[i] - x[i] * x[i] * dr0 * c2 * shape + r0;
                 }
                 v
             });
@@ -195,26 +196,20 @@ impl<C> PaperCodeReconstruction<C> {
                 dmax = dmax.max(delta[(i, 0)].abs());
                 ymax = ymax.max(y[i].abs());
             }
-            if !(dmax.is_finite() && ymax.is_finite()) {
-                break;
-            }
             // y = u_r/U_r is of order one where the section drives a radial
             // flow; on a straight section it is zero up to rounding
-            if dmax <= 1e-13 * ymax.max(1.0) {
-                return Ok((t, y, ur));
+            change = dmax / ymax.max(1.0);
+            if !change.is_finite() {
+                break;
             }
-            if iteration + 1 == self.max_iterations {
-                return Err(Error::RadialNotConverged {
-                    z: s.z.as_f64(),
-                    iterations: self.max_iterations,
-                    residual: dmax / ymax.max(1.0),
-                });
+            if change <= 1e-13 {
+                return Ok((t, y, ur));
             }
         }
         Err(Error::RadialNotConverged {
             z: s.z.as_f64(),
             iterations: self.max_iterations,
-            residual: f64::INFINITY,
+            residual: change,
         })
     }
 }
