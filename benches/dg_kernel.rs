@@ -4,8 +4,8 @@
 //!
 //! `cargo bench --bench dg_kernel`
 
+use bloodflow1d::numerics::time::SemiDiscretization;
 use bloodflow1d::prelude::*;
-use bloodflow1d::time::SemiDiscretization;
 
 fn main() {
     divan::main();
@@ -50,10 +50,10 @@ const CASES: [(usize, usize); 12] = [
 #[divan::bench(args = CASES)]
 fn rhs(bencher: divan::Bencher, (elements, degree): (usize, usize)) {
     let mut s = solver(elements, degree);
-    let mut u = vec![0.0; s.operator().len()];
+    let mut u = vec![0.0; s.system().len()];
     u[..s.coefficients().len()].copy_from_slice(s.coefficients());
     let mut du = vec![0.0; u.len()];
-    let op = s.operator_mut();
+    let op = s.system_mut();
     bencher.bench_local(|| op.rhs(0.0, &u, &mut du).unwrap());
 }
 

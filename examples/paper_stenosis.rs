@@ -47,7 +47,7 @@ impl SteadyVisitor for Profile<'_> {
     fn visit<M: Model<f64>>(
         &self,
         solver: &mut Solver<f64, M>,
-        report: &SteadyReport<f64>,
+        report: &RunReport<f64>,
     ) -> Result<RunResult, Error> {
         let samples = solver.sample(SAMPLES)?;
         // the viscous pressure correction p2 = s ρ ν U ∂z ln R0 of the
@@ -71,7 +71,7 @@ impl SteadyVisitor for Profile<'_> {
             case: self.0.to_string(),
             steps: report.steps,
             wall: report.wall.as_secs_f64(),
-            residual: report.residual,
+            residual: report.residual.unwrap_or(f64::NAN),
             samples,
             p2,
         })

@@ -27,9 +27,9 @@ mod common;
 
 use std::time::Instant;
 
-use bloodflow1d::dg::InstructionSet;
+use bloodflow1d::numerics::dg::InstructionSet;
+use bloodflow1d::numerics::time::SemiDiscretization;
 use bloodflow1d::prelude::*;
-use bloodflow1d::time::SemiDiscretization;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -69,13 +69,14 @@ fn ns_per_dof_stage(elements: usize, kernel: Kernel) -> Result<f64, Error> {
     };
     let mut solver = builder.build()?;
     solver
+        .system_mut()
         .operator_mut()
         .set_instruction_set(kernel.instruction_set);
     solver.advance_steps(10)?;
     let dofs = solver.degrees_of_freedom();
     let u = solver.coefficients().to_vec();
     let t = solver.time();
-    let op = solver.operator_mut();
+    let op = solver.system_mut();
     let mut full = vec![0.0; op.len()];
     full[..u.len()].copy_from_slice(&u);
     let mut du = vec![0.0; op.len()];

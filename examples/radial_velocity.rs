@@ -113,11 +113,13 @@ impl SteadyVisitor for Reconstruct {
     fn visit<M: Model<f64>>(
         &self,
         solver: &mut Solver<f64, M>,
-        report: &SteadyReport<f64>,
+        report: &RunReport<f64>,
     ) -> Result<Output, Error> {
         eprintln!(
             "steady state at t = {:.4} s after {} steps (residual {:.2e})",
-            report.t, report.steps, report.residual
+            report.t,
+            report.steps,
+            report.residual.unwrap_or(f64::NAN)
         );
         let closure = PowerLawProfile::from_gamma(self.gamma)?;
         let kinematic = KinematicReconstruction::new(closure);

@@ -99,6 +99,13 @@ pub enum NumericsError {
         /// The largest wave speed it was computed from.
         max_speed: f64,
     },
+    /// A Jacobian was needed (by the steady Newton solver) but the source
+    /// discretisation provides none.
+    #[error(
+        "the source discretisation provides no Jacobian (implement \
+         SourceDiscretization::source_jacobian to use it with the Newton solver)"
+    )]
+    NoSourceJacobian,
 }
 
 /// The crate-level error.
@@ -168,6 +175,29 @@ pub enum Error {
         residual: f64,
         /// Requested tolerance.
         tolerance: f64,
+    },
+    /// A periodic run did not settle within its cycle limit.
+    #[error(
+        "periodic state not reached after {cycles} cycles: RMS pressure change between the \
+         last two cycles {change:e} > tolerance {tolerance:e}"
+    )]
+    PeriodicStateNotReached {
+        /// Cycles run.
+        cycles: usize,
+        /// The last cycle-to-cycle change (largest over the probes).
+        change: f64,
+        /// Requested tolerance.
+        tolerance: f64,
+    },
+    /// An input file could not be read.
+    #[error("{path}:{line}: {reason}")]
+    InvalidInput {
+        /// The file.
+        path: String,
+        /// The line (1-based; 0 for the file as a whole).
+        line: usize,
+        /// What is wrong.
+        reason: String,
     },
     /// The Newton steady-state solver did not converge. The solver keeps
     /// the best state reached (the one with the smallest residual).
@@ -244,6 +274,7 @@ impl From<NumericsError> for Error {
             NumericsError::InvalidTimeStep { t, dt, max_speed } => {
                 Error::InvalidTimeStep { t, dt, max_speed }
             }
+            e @ NumericsError::NoSourceJacobian => Error::Configuration(e.to_string()),
         }
     }
 }

@@ -3,46 +3,50 @@
 // Index loops mirror the quadrature sums of the DG formulas; iterator chains would hide them.
 #![allow(clippy::needless_range_loop)]
 
-pub mod basis;
+//! # Layout
+//!
+//! The module tree follows the layers, each importing only the ones before it:
+//! [`numerics`] (balance laws in the abstract, DG, fluxes, time integration,
+//! Newton; no blood), [`physics`] (fluid, geometry, wall laws, closures,
+//! vessels, models, characteristics), [`boundary`] (waveforms,
+//! characteristic conditions, 0D outlets), [`solver`] (builder, run loop,
+//! observers, probes, report), [`radial`] (the 2D reconstruction) and
+//! [`io`] (CSV).
+
 pub mod boundary;
-pub mod closure;
-pub mod dg;
 pub mod error;
-pub mod fluid;
-pub mod flux;
-pub mod geometry;
-pub mod law;
-pub mod mesh;
-pub mod model;
+pub mod io;
+pub mod numerics;
+pub mod physics;
 pub mod radial;
 mod scalar;
 pub mod solver;
-pub mod source;
-pub mod steady;
-pub mod time;
-pub mod vessel;
-pub mod wall;
 
 pub use error::{Error, ParameterError};
-pub use fluid::Fluid;
-pub use law::State;
+pub use numerics::law::State;
+pub use physics::fluid::Fluid;
 pub use scalar::Real;
 
 /// The commonly used types and traits.
 pub mod prelude {
-    pub use crate::boundary::{BoundaryCondition, Waveform};
-    pub use crate::closure::{Closure, PowerLawProfile};
-    pub use crate::error::{Error, ParameterError};
-    pub use crate::fluid::Fluid;
-    pub use crate::flux::{Hll, LocalLaxFriedrichs, NumericalFlux};
-    pub use crate::geometry::{Geometry, LinearTaper, PaperStenosis, Tabulated, Uniform};
-    pub use crate::law::{BalanceLaw, State};
-    pub use crate::model::{ClassicalModel, ExtendedModel, Model, WallTraction};
-    pub use crate::solver::{
-        InitialCondition, Sample, Solver, SolverBuilder, SteadyCriterion, SteadyReport,
+    pub use crate::boundary::{
+        BoundaryCondition, CapacitorStart, FourierSeries, PeriodicSpline, Resistance,
+        ThreeElementWindkessel, Waveform,
     };
-    pub use crate::steady::{NewtonReport, SteadySolver};
-    pub use crate::time::{ClassicalRk4, ForwardEuler, SspRk2, SspRk3};
-    pub use crate::vessel::Vessel;
-    pub use crate::wall::{SqrtAreaWall, WallLaw};
+    pub use crate::error::{Error, ParameterError};
+    pub use crate::numerics::ends::{EndCondition, Side};
+    pub use crate::numerics::flux::{Hll, LocalLaxFriedrichs, NumericalFlux};
+    pub use crate::numerics::law::{BalanceLaw, State};
+    pub use crate::numerics::newton::{NewtonReport, SteadySolver};
+    pub use crate::numerics::time::{ClassicalRk4, ForwardEuler, SspRk2, SspRk3};
+    pub use crate::physics::closure::{Closure, PowerLawProfile};
+    pub use crate::physics::fluid::Fluid;
+    pub use crate::physics::geometry::{Geometry, LinearTaper, PaperStenosis, Tabulated, Uniform};
+    pub use crate::physics::model::{ClassicalModel, ExtendedModel, Model, WallTraction};
+    pub use crate::physics::vessel::Vessel;
+    pub use crate::physics::wall::{SqrtAreaWall, WallLaw};
+    pub use crate::solver::{
+        InitialCondition, Observer, PeriodicCriterion, Progress, ProgressPrinter, Quantity,
+        RunReport, Sample, Solver, SolverBuilder, SteadyCriterion, StopReason,
+    };
 }

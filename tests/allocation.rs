@@ -7,9 +7,9 @@ mod common;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+use bloodflow1d::numerics::newton::Factorization;
+use bloodflow1d::numerics::time::SemiDiscretization;
 use bloodflow1d::prelude::*;
-use bloodflow1d::steady::Factorization;
-use bloodflow1d::time::SemiDiscretization;
 
 struct Counting;
 
@@ -70,13 +70,13 @@ fn rhs_and_time_step_do_not_allocate() {
             "SSP-RK3 steps allocated {steps} times (k = {degree})"
         );
         let u = {
-            let mut u = vec![0.0; s.operator().len()];
+            let mut u = vec![0.0; s.system().len()];
             u[..s.coefficients().len()].copy_from_slice(s.coefficients());
             u
         };
         let mut du = vec![0.0; u.len()];
         let t = s.time();
-        let op = s.operator_mut();
+        let op = s.system_mut();
         let ((), rhs) = count(|| {
             for _ in 0..20 {
                 op.rhs(t, &u, &mut du).unwrap();

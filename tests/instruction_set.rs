@@ -5,9 +5,9 @@
 
 mod common;
 
-use bloodflow1d::dg::InstructionSet;
+use bloodflow1d::numerics::dg::InstructionSet;
+use bloodflow1d::numerics::time::SemiDiscretization;
 use bloodflow1d::prelude::*;
-use bloodflow1d::time::SemiDiscretization;
 
 #[test]
 fn vectorised_and_baseline_kernels_agree_bitwise() {
@@ -36,11 +36,11 @@ fn vectorised_and_baseline_kernels_agree_bitwise() {
             solver.advance_steps(200).unwrap();
             let t = solver.time();
             let u = solver.state_vector().to_vec();
-            let op = solver.operator_mut();
+            let op = solver.system_mut();
             let mut rates = Vec::new();
             for set in [InstructionSet::Detect, InstructionSet::Baseline] {
-                op.set_instruction_set(set);
-                assert_eq!(op.instruction_set(), set);
+                op.operator_mut().set_instruction_set(set);
+                assert_eq!(op.operator().instruction_set(), set);
                 let mut du = vec![0.0; op.len()];
                 let speed = op.rhs(t, &u, &mut du).unwrap();
                 assert!(du.iter().all(|x| x.is_finite()) && speed > 0.0);

@@ -10,9 +10,9 @@
 
 mod common;
 
-use bloodflow1d::basis::gauss_legendre;
+use bloodflow1d::numerics::basis::gauss_legendre;
+use bloodflow1d::numerics::source::{Forced, Pointwise};
 use bloodflow1d::prelude::*;
-use bloodflow1d::source::{Forced, Pointwise};
 use common::mms;
 
 /// The manufactured geometry as a user-defined [`Geometry`].

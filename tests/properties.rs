@@ -86,7 +86,7 @@ proptest! {
         h in 0.001f64..0.2, e in 1e5f64..1e8, sigma in 0.0f64..0.5,
         r in 0.05f64..2.0, pext in -1e3f64..1e3, scale in 0.2f64..3.0,
     ) {
-        use bloodflow1d::wall::GeometryPoint;
+        use bloodflow1d::physics::wall::GeometryPoint;
         let wall = SqrtAreaWall::thin_shell(h, e, sigma, r, pext).unwrap();
         let pt = wall.point(&GeometryPoint { z: 0.0, radius: r, ..Default::default() });
         let a = wall.reference_area(&pt) * scale;

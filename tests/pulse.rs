@@ -92,7 +92,8 @@ fn pulse_travels_at_c0_with_linear_amplitude_and_no_reflection() {
 fn uniform_vessel(
     nu: f64,
     external_pressure: f64,
-) -> bloodflow1d::vessel::Vessel<f64, Uniform<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>> {
+) -> bloodflow1d::physics::vessel::Vessel<f64, Uniform<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>
+{
     let a0 = std::f64::consts::PI * R0 * R0;
     let g = 2.0 * RHO * C0 * C0 / a0.sqrt();
     Vessel::new(

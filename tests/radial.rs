@@ -224,7 +224,7 @@ fn vtk_output_reads_back() {
 // Momentum-ODE reconstruction
 // ---------------------------------------------------------------------------
 
-use bloodflow1d::closure::Closure;
+use bloodflow1d::physics::closure::Closure;
 use bloodflow1d::radial::MomentumReconstruction;
 
 /// One classical RK4 step of y' = f(x, y) for two unknowns.

@@ -16,20 +16,20 @@ fn conditions<T: Real>(case: usize) -> Pair<T> {
     let a0 = T::of(std::f64::consts::PI * 0.18 * 0.18);
     match case {
         0 => (
-            BoundaryCondition::poiseuille_peak_velocity(T::of(45.0)),
-            BoundaryCondition::pressure(T::zero()),
+            BoundaryCondition::poiseuille_peak_velocity(Waveform::Constant(T::of(45.0))),
+            BoundaryCondition::pressure(Waveform::Constant(T::zero())),
         ),
         1 => (
-            BoundaryCondition::flow(q),
+            BoundaryCondition::flow(Waveform::Constant(q)),
             BoundaryCondition::non_reflecting(),
         ),
         2 => (
-            BoundaryCondition::pressure(T::of(2000.0)),
-            BoundaryCondition::pressure(T::zero()),
+            BoundaryCondition::pressure(Waveform::Constant(T::of(2000.0))),
+            BoundaryCondition::pressure(Waveform::Constant(T::zero())),
         ),
         3 => (
             BoundaryCondition::non_reflecting(),
-            BoundaryCondition::flow(q),
+            BoundaryCondition::flow(Waveform::Constant(q)),
         ),
         _ => (
             BoundaryCondition::exterior_state(move |_t: T| State::new(a0, q)),

@@ -7,8 +7,9 @@
 
 mod common;
 
+use bloodflow1d::numerics::newton::SteadyProblem;
+use bloodflow1d::numerics::time::SemiDiscretization;
 use bloodflow1d::prelude::*;
-use bloodflow1d::time::SemiDiscretization;
 
 type Extended = ExtendedModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
 
@@ -45,8 +46,9 @@ fn jacobian_matches_finite_differences() {
     let n = s.degrees_of_freedom();
     let len = u.len();
     let t = s.time();
-    let op = s.operator_mut();
-    let triplets = op.jacobian(t, &u).unwrap();
+    let op = s.system_mut();
+    let mut triplets = Vec::new();
+    op.jacobian_into(t, &u, &mut triplets).unwrap();
     let mut dense = vec![0.0; n * n];
     for (i, j, v) in triplets {
         dense[i * n + j] += v;
@@ -212,9 +214,9 @@ fn newton_reports_non_convergence_and_keeps_the_best_state() {
     assert_ne!(s.state_vector(), &initial[..]);
     let mut r = vec![0.0; s.state_vector().len()];
     let u = s.state_vector().to_vec();
-    let speed = s.operator_mut().rhs(0.0, &u, &mut r).unwrap();
+    let speed = s.system_mut().rhs(0.0, &u, &mut r).unwrap();
     let n = s.degrees_of_freedom();
-    let kept = bloodflow1d::steady::steady_residual(&u[..n], speed, |i| r[i]);
+    let kept = bloodflow1d::numerics::newton::steady_residual(&u[..n], speed, |i| r[i]);
     assert!((kept - best).abs() <= 1e-12 * best, "{kept} vs {best}");
     assert!(SteadySolver::with_tolerance(-1.0).is_err());
     let bad = SteadySolver {

@@ -156,7 +156,7 @@ fn compare<M: Model<f64> + Clone>(model: M, gamma: f64, kind: Kind) -> f64 {
         solver.model().name(),
         report.t,
         report.steps,
-        report.residual,
+        report.residual.unwrap_or(f64::NAN),
         r.pressure[0]
     );
     assert!(eu <= 1e-4, "velocity error {eu:e}");

@@ -286,7 +286,7 @@ pub trait SteadyVisitor {
     fn visit<M: Model<f64>>(
         &self,
         solver: &mut Solver<f64, M>,
-        report: &SteadyReport<f64>,
+        report: &RunReport<f64>,
     ) -> Result<Self::Output, Error>;
 }
 
@@ -323,12 +323,10 @@ fn solve<M: Model<f64>, V: SteadyVisitor>(
                 r.residual,
                 r.wall.as_secs_f64() * 1e3
             );
-            SteadyReport {
-                t: solver.time(),
-                steps: r.iterations,
-                residual: r.residual,
-                wall: r.wall,
-            }
+            let mut report =
+                RunReport::new(solver.time(), r.iterations, r.wall, StopReason::Reached);
+            report.residual = Some(r.residual);
+            report
         }
     };
     visitor.visit(&mut solver, &report)

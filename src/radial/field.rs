@@ -50,7 +50,7 @@ pub fn wall_following_radii<T: Real>(radius: T, nr: usize) -> Vec<T> {
 /// r_ij = (j/(nr-1)) R(z_i).
 ///
 /// ```
-/// use bloodflow1d::closure::PowerLawProfile;
+/// use bloodflow1d::physics::closure::PowerLawProfile;
 /// use bloodflow1d::radial::{KinematicReconstruction, RadialField, Section};
 /// let recon = KinematicReconstruction::new(PowerLawProfile::poiseuille());
 /// let sections: Vec<Section<f64>> = (0..3)
@@ -132,7 +132,7 @@ impl<T: Real> RadialField<T> {
     /// errors are returned beside it (any other error still stops it).
     ///
     /// ```
-    /// use bloodflow1d::closure::PowerLawProfile;
+    /// use bloodflow1d::physics::closure::PowerLawProfile;
     /// use bloodflow1d::radial::{MomentumReconstruction, RadialField, Section};
     /// let m = MomentumReconstruction::new(PowerLawProfile::from_gamma(9.0).unwrap(), 0.04, 6.0)
     ///     .unwrap();

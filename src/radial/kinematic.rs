@@ -18,8 +18,8 @@
 
 use super::{Profile, Reconstruction, Section};
 use crate::Real;
-use crate::closure::Closure;
 use crate::error::{Error, ParameterError};
+use crate::physics::closure::Closure;
 
 /// Which ∂Q/∂z the reconstruction uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -35,7 +35,7 @@ pub enum FlowDivergence {
 /// [module docs](self).
 ///
 /// ```
-/// use bloodflow1d::closure::PowerLawProfile;
+/// use bloodflow1d::physics::closure::PowerLawProfile;
 /// use bloodflow1d::radial::{KinematicReconstruction, Section};
 /// let recon = KinematicReconstruction::new(PowerLawProfile::from_gamma(2.0_f64).unwrap());
 /// // a section that is filling: ∂A/∂t > 0, steady mean velocity
@@ -131,7 +131,7 @@ impl<T: Real, C: Closure<T>> Reconstruction<T> for KinematicReconstruction<C> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::closure::PowerLawProfile;
+    use crate::physics::closure::PowerLawProfile;
 
     /// The closed form against a direct quadrature of -(1/r)∫ s ∂z u_z ds,
     /// with ∂z u_z by central differences of u_z at fixed r.

@@ -101,7 +101,7 @@ pub struct Profile<T> {
 impl<T: Real> Profile<T> {
     /// The closure's axial profile u_z = U φ(r/R) at the radii `r`, with
     /// u_r(r) from `radial`.
-    pub(crate) fn with_closure_axial<C: crate::closure::Closure<T>>(
+    pub(crate) fn with_closure_axial<C: crate::physics::closure::Closure<T>>(
         closure: &C,
         s: &Section<T>,
         r: &[T],
@@ -176,7 +176,7 @@ impl ReconstructionMethod {
     /// L (the momentum ODE's velocity scale, the paper code's U_r).
     ///
     /// ```
-    /// use bloodflow1d::closure::PowerLawProfile;
+    /// use bloodflow1d::physics::closure::PowerLawProfile;
     /// use bloodflow1d::radial::{ReconstructionMethod, Section};
     /// let closure = PowerLawProfile::from_gamma(9.0).unwrap();
     /// let s = Section { z: 1.0, area: 0.1_f64, flow: 2.0, area_z: 0.0, flow_z: 0.0,
@@ -189,7 +189,7 @@ impl ReconstructionMethod {
     ///     assert!(p.radial.iter().all(|u| u.abs() < 1e-12));
     /// }
     /// ```
-    pub fn reconstruction<T: Real, C: crate::closure::Closure<T> + 'static>(
+    pub fn reconstruction<T: Real, C: crate::physics::closure::Closure<T> + 'static>(
         self,
         closure: C,
         kinematic_viscosity: f64,

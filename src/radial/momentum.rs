@@ -40,9 +40,9 @@ use super::kinematic::{FlowDivergence, velocity as kinematic_velocity};
 use super::linalg::{SymmetricTridiagonal, solve_tridiagonal, uniform_interpolate};
 use super::{Profile, Reconstruction, Section};
 use crate::Real;
-use crate::closure::Closure;
 use crate::error::{Error, ParameterError, check, check_at_least};
-use crate::model::WallTraction;
+use crate::physics::closure::Closure;
+use crate::physics::model::WallTraction;
 
 /// First zero of the Bessel function J1: j_{1,1}^2 is the first eigenvalue
 /// of -(v'' + v'/x - v/x^2) with v(0) = v(1) = 0, the scale of the
@@ -53,7 +53,7 @@ const J1_FIRST_ZERO: f64 = 3.831_705_970_207_512;
 /// [module docs](self).
 ///
 /// ```
-/// use bloodflow1d::closure::PowerLawProfile;
+/// use bloodflow1d::physics::closure::PowerLawProfile;
 /// use bloodflow1d::radial::{MomentumReconstruction, Section};
 /// let m = MomentumReconstruction::new(PowerLawProfile::from_gamma(9.0).unwrap(), 0.04, 6.0)
 ///     .unwrap();

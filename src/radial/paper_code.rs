@@ -38,13 +38,13 @@ use faer::linalg::solvers::Solve;
 use super::linalg::{chebyshev_differentiation, chebyshev_interpolate, chebyshev_points};
 use super::{Profile, Reconstruction, Section};
 use crate::Real;
-use crate::closure::Closure;
 use crate::error::{Error, ParameterError, check, check_at_least};
+use crate::physics::closure::Closure;
 
 /// The paper code's radial ODE; see the [module docs](self).
 ///
 /// ```
-/// use bloodflow1d::closure::PowerLawProfile;
+/// use bloodflow1d::physics::closure::PowerLawProfile;
 /// use bloodflow1d::radial::{PaperCodeReconstruction, Reconstruction, Section};
 /// let code = PaperCodeReconstruction::new(PowerLawProfile::from_gamma(9.0).unwrap(), 6.0)
 ///     .unwrap();

@@ -4,11 +4,11 @@
 //! can hold many vessels with different properties.
 
 use crate::Real;
-use crate::closure::Closure;
 use crate::error::Error;
-use crate::fluid::Fluid;
-use crate::geometry::Geometry;
-use crate::wall::{GeometryPoint, WallLaw};
+use crate::physics::closure::Closure;
+use crate::physics::fluid::Fluid;
+use crate::physics::geometry::Geometry;
+use crate::physics::wall::{GeometryPoint, WallLaw};
 
 /// One compliant vessel.
 #[derive(Debug, Clone, PartialEq)]

@@ -8,7 +8,11 @@
 //! with u^(0) = u^n and u^(s) = u^{n+1}. The named schemes ([`SspRk3`],
 //! [`SspRk2`], [`ForwardEuler`], [`ClassicalRk4`]) convert into tableaux; a
 //! user scheme is one more tableau. A [`StageHook`] runs after every stage
-//! (the place for limiters or positivity fixes).
+//! (the place for limiters or positivity fixes). [`TimeLoop`] drives any
+//! [`SemiDiscretization`] with a [`TimeStep`] rule: the semi-discretisation
+//! reports its stable step, the loop keeps the time.
+//!
+//! May import: the scalar and [`crate::error`].
 
 use crate::Real;
 use crate::error::NumericsError;
@@ -23,6 +27,115 @@ pub trait SemiDiscretization<T: Real> {
     }
     /// Writes L(t, u) into `du` and returns the largest wave speed seen.
     fn rhs(&mut self, t: T, u: &[T], du: &mut [T]) -> Result<T, NumericsError>;
+    /// The largest stable explicit time step for a CFL number, given the
+    /// largest wave speed that [`SemiDiscretization::rhs`] returned.
+    fn stable_time_step(&self, cfl: T, max_speed: T) -> T;
+}
+
+/// How the time step is chosen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TimeStep<T> {
+    /// The semi-discretisation's stable step for this CFL number in (0, 1]
+    /// (for DG, dt = CFL h_min / ((2k + 1) max |λ|)), recomputed every step.
+    Cfl(T),
+    /// A fixed dt (the paper's published code uses 1e-5 s); still checked
+    /// against positivity, not against stability.
+    Fixed(T),
+}
+
+/// The time of a run and its step rule: advances a state vector of a
+/// [`SemiDiscretization`] with a Runge–Kutta scheme, one step at a time,
+/// without allocating.
+#[derive(Debug, Clone)]
+pub struct TimeLoop<T> {
+    rk: RungeKutta<T>,
+    rule: TimeStep<T>,
+    t: T,
+    steps: usize,
+    last_dt: T,
+    last_speed: T,
+}
+
+impl<T: Real> TimeLoop<T> {
+    /// A loop at t = 0 for states of `len` unknowns.
+    pub fn new(tableau: ShuOsherTableau<T>, len: usize, rule: TimeStep<T>) -> Self {
+        Self {
+            rk: RungeKutta::new(tableau, len),
+            rule,
+            t: T::zero(),
+            steps: 0,
+            last_dt: T::zero(),
+            last_speed: T::zero(),
+        }
+    }
+
+    /// Resizes the stage storage (after the state vector was laid out anew).
+    pub fn resize(&mut self, len: usize) {
+        self.rk = RungeKutta::new(self.rk.tableau().clone(), len);
+    }
+
+    /// The current time.
+    pub fn time(&self) -> T {
+        self.t
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+    /// The last step taken (zero before the first).
+    pub fn last_time_step(&self) -> T {
+        self.last_dt
+    }
+    /// The largest wave speed at the start of the last step.
+    pub fn last_speed(&self) -> T {
+        self.last_speed
+    }
+    /// The step rule.
+    pub fn rule(&self) -> TimeStep<T> {
+        self.rule
+    }
+    /// The scheme.
+    pub fn tableau(&self) -> &ShuOsherTableau<T> {
+        self.rk.tableau()
+    }
+
+    /// One step of `sd` from the current time, no longer than `max_dt`
+    /// (if given); returns dt. `u` is overwritten only if every stage
+    /// succeeds.
+    pub fn step<S: SemiDiscretization<T>>(
+        &mut self,
+        sd: &mut S,
+        u: &mut [T],
+        max_dt: Option<T>,
+        hook: &mut dyn StageHook<T>,
+    ) -> Result<T, NumericsError> {
+        let (rule, t) = (self.rule, self.t);
+        let choose = |s: T, sd: &S| {
+            let dt = match rule {
+                TimeStep::Cfl(c) => sd.stable_time_step(c, s),
+                TimeStep::Fixed(dt) => dt,
+            };
+            let dt = match max_dt {
+                Some(m) if m < dt => m,
+                _ => dt,
+            };
+            if dt > T::zero() && dt.is_finite() {
+                Ok(dt)
+            } else {
+                Err(NumericsError::InvalidTimeStep {
+                    t: t.as_f64(),
+                    dt: dt.as_f64(),
+                    max_speed: s.as_f64(),
+                })
+            }
+        };
+        let (dt, speed) = self.rk.step(sd, t, u, choose, hook)?;
+        self.t += dt;
+        self.steps += 1;
+        self.last_dt = dt;
+        self.last_speed = speed;
+        Ok(dt)
+    }
 }
 
 /// Called after each stage with the stage time and the stage solution.
@@ -175,21 +288,21 @@ impl<T: Real> RungeKutta<T> {
     }
 
     /// One step from (t, u). The first stage's right-hand side is evaluated
-    /// at u^n, then `choose_dt(max_wave_speed)` fixes dt (so a CFL condition
-    /// costs no extra pass). `u` is overwritten only if every stage succeeds.
-    /// Returns dt.
+    /// at u^n, then `choose_dt(max_wave_speed, sd)` fixes dt (so a CFL
+    /// condition costs no extra pass). `u` is overwritten only if every
+    /// stage succeeds. Returns dt and the largest wave speed at u^n.
     pub fn step<S: SemiDiscretization<T>>(
         &mut self,
         sd: &mut S,
         t: T,
         u: &mut [T],
-        choose_dt: impl FnOnce(T) -> Result<T, NumericsError>,
+        choose_dt: impl FnOnce(T, &S) -> Result<T, NumericsError>,
         hook: &mut dyn StageHook<T>,
-    ) -> Result<T, NumericsError> {
+    ) -> Result<(T, T), NumericsError> {
         let s = self.tableau.stages();
         self.stages[0].copy_from_slice(u);
         let speed = sd.rhs(t, &self.stages[0], &mut self.rates[0])?;
-        let dt = choose_dt(speed)?;
+        let dt = choose_dt(speed, sd)?;
         for i in 1..=s {
             let (done, rest) = self.stages.split_at_mut(i);
             let target = &mut rest[0];
@@ -216,7 +329,7 @@ impl<T: Real> RungeKutta<T> {
             }
         }
         u.copy_from_slice(&self.stages[s]);
-        Ok(dt)
+        Ok((dt, speed))
     }
 }
 
@@ -234,6 +347,9 @@ mod tests {
             du[0] = -u[0] + t.cos();
             Ok(1.0)
         }
+        fn stable_time_step(&self, cfl: f64, _max_speed: f64) -> f64 {
+            cfl
+        }
     }
 
     fn exact(t: f64) -> f64 {
@@ -247,7 +363,7 @@ mod tests {
         let dt = 2.0 / n as f64;
         let mut t = 0.0;
         for _ in 0..n {
-            rk.step(&mut Linear, t, &mut u, |_| Ok(dt), &mut NoHook)
+            rk.step(&mut Linear, t, &mut u, |_, _| Ok(dt), &mut NoHook)
                 .unwrap();
             t += dt;
         }

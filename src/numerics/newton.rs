@@ -1,26 +1,30 @@
 //! Steady states by Newton's method with pseudo-transient continuation.
 //!
-//! The steady state solves L(u) = 0 for the DG operator L (boundary
-//! conditions included). Starting from the solver's current state, each
+//! The steady state solves L(u) = 0 for a [`SteadyProblem`] (a
+//! semi-discretisation with its Jacobian, boundary conditions and their
+//! auxiliary unknowns included). Starting from the given state, each
 //! iteration solves
 //!
 //!   (I/Δτ - J) δ = L(u),   u ← u + δ,
 //!
-//! with the Jacobian J = ∂L/∂u assembled into a faer sparse matrix
-//! ([`crate::dg::DgOperator::jacobian`]) and factorised by sparse LU whose
+//! with the Jacobian J = ∂L/∂u ([`SteadyProblem::jacobian_into`]) assembled
+//! into a faer sparse matrix and factorised by sparse LU whose
 //! symbolic analysis is computed once and reused. The pseudo time step grows
 //! as the residual falls (switched evolution relaxation,
 //! Δτ ← Δτ ||L_old||/||L_new||), so the iteration starts as a robust implicit
 //! march from a poor guess (A = A0, Q = 0 or Q = Q_in) and ends as Newton's
 //! method.
 //!
-//! The residual is [`steady_residual`], the same as that of
-//! [`Solver::run_to_steady`](crate::solver::Solver::run_to_steady). It
+//! The residual is the problem's [`SteadyProblem::residual_norm`] (for a DG
+//! domain [`steady_residual`] and the auxiliary unknowns' relative rates),
+//! the same as that of time-marching to a steady state. It
 //! cannot fall below a round-off floor, which the solver estimates at every
 //! iteration from the Jacobian (the residual that rounding the state to
 //! machine precision alone would leave); the solve stops once the residual is
 //! below the tolerance or below a multiple of that floor, whichever is
 //! larger, so that the default settings are reachable on every mesh.
+//!
+//! May import: the scalar, [`crate::error`] and the other numerics modules.
 
 use std::time::{Duration, Instant};
 
@@ -33,12 +37,32 @@ use faer::sparse::{Pair, SparseColMat, SymbolicSparseColMat};
 use faer::{Conj, Mat, Par};
 
 use crate::Real;
-use crate::error::{Error, check};
-use crate::flux::NumericalFlux;
-use crate::model::Model;
-use crate::solver::Solver;
-use crate::source::Pointwise;
-use crate::time::SemiDiscretization;
+use crate::error::{Error, NumericsError, check};
+use crate::numerics::time::SemiDiscretization;
+
+/// A semi-discretisation whose steady state Newton's method can find: the
+/// first [`SteadyProblem::steady_len`] unknowns are solved for (the rest,
+/// running integrals, are left alone), with a residual norm and the
+/// Jacobian of the right-hand side.
+pub trait SteadyProblem<T: Real>: SemiDiscretization<T> {
+    /// How many leading unknowns make up the steady state.
+    fn steady_len(&self) -> usize;
+
+    /// The steady residual (1/time) of the rates `rate(i)` at the state `u`
+    /// with the largest wave speed `speed`, over the steady unknowns.
+    fn residual_norm(&self, u: &[T], speed: T, rate: &dyn Fn(usize) -> T) -> f64;
+
+    /// ∂(rate)/∂u over the steady unknowns, as (row, column, value)
+    /// triplets (duplicates summed) into `out` (cleared first); the
+    /// triplets must come in the same order with the same indices at every
+    /// call, so that the sparsity pattern can be reused.
+    fn jacobian_into(
+        &mut self,
+        t: T,
+        u: &[T],
+        out: &mut Vec<(usize, usize, T)>,
+    ) -> Result<(), NumericsError>;
+}
 
 /// The steady-state residual of a time derivative: the larger of
 ///
@@ -53,7 +77,7 @@ use crate::time::SemiDiscretization;
 /// residual).
 ///
 /// ```
-/// use bloodflow1d::steady::steady_residual;
+/// use bloodflow1d::numerics::newton::steady_residual;
 /// let u = [2.0, 0.0, 2.0, 0.0]; // A = 2 in two coefficients, Q = 0
 /// let rate = [0.0, 1.0, 0.0, 0.0];
 /// let r = steady_residual(&u, 10.0, |i| rate[i]);
@@ -225,7 +249,8 @@ impl Pattern {
 /// The residual left by rounding the state alone: machine epsilon times
 /// the residual norm of |J| |u| (the componentwise size of the terms whose
 /// difference forms L(u)).
-fn round_off_floor<T: Real>(
+fn round_off_floor<T: Real, P: SteadyProblem<T>>(
+    problem: &P,
     u: &[T],
     speed: T,
     jac: &[(usize, usize, T)],
@@ -235,7 +260,7 @@ fn round_off_floor<T: Real>(
     for &(i, j, v) in jac {
         scratch[i] += (v * u[j]).abs().as_f64();
     }
-    T::epsilon().as_f64() * steady_residual(u, speed, |i| T::of(scratch[i]))
+    T::epsilon().as_f64() * problem.residual_norm(u, speed, &|i| T::of(scratch[i]))
 }
 
 impl SteadySolver {
@@ -247,13 +272,8 @@ impl SteadySolver {
         })
     }
 
-    /// Drives `solver` to its steady state in place. On failure the solver
-    /// keeps the best state reached (the smallest residual) and the error
-    /// carries the residual history.
-    pub fn solve<T: Real, M: Model<T>, F: NumericalFlux<T>>(
-        &self,
-        solver: &mut Solver<T, M, F, Pointwise>,
-    ) -> Result<NewtonReport, Error> {
+    /// Checks the settings.
+    pub fn validate(&self) -> Result<(), Error> {
         check("tolerance", self.tolerance, "a positive tolerance", |t| {
             t > 0.0
         })?;
@@ -269,20 +289,33 @@ impl SteadySolver {
             "a positive CFL multiple",
             |c| c > 0.0,
         )?;
+        Ok(())
+    }
+
+    /// Drives `u` (a state vector of `problem`) to the steady state at time
+    /// `t` in place. On failure `u` holds the best state reached (the
+    /// smallest residual) and the error carries the residual history.
+    pub fn solve_problem<T: Real, P: SteadyProblem<T>>(
+        &self,
+        problem: &mut P,
+        t: T,
+        u: &mut [T],
+    ) -> Result<NewtonReport, Error> {
+        self.validate()?;
         let start = Instant::now();
-        let t = solver.time();
-        let n = solver.degrees_of_freedom();
-        let len = solver.operator().len();
-        let mut u: Vec<T> = solver.state_vector().to_vec();
+        let n = problem.steady_len();
+        let len = problem.len();
+        let output = u;
+        let mut u: Vec<T> = output.to_vec();
         let mut r = vec![T::zero(); len];
-        let mut speed = solver.operator_mut().rhs(t, &u, &mut r)?;
-        let mut res = steady_residual(&u[..n], speed, |i| r[i]);
+        let mut speed = problem.rhs(t, &u, &mut r)?;
+        let mut res = problem.residual_norm(&u, speed, &|i| r[i]);
         let mut history = Vec::with_capacity(self.max_iterations + 1);
         history.push(res);
         let mut steps = Vec::with_capacity(self.max_iterations);
-        let k = solver.degree();
-        let h = solver.mesh().min_width().as_f64();
-        let mut dtau = self.initial_cfl * h / ((2 * k + 1) as f64 * speed.as_f64());
+        let mut dtau = problem
+            .stable_time_step(T::of(self.initial_cfl), speed)
+            .as_f64();
         // buffers reused by every iteration and trial
         let mut jac: Vec<(usize, usize, T)> = Vec::new();
         let mut pattern: Option<Pattern> = None;
@@ -314,8 +347,8 @@ impl SteadySolver {
             {
                 break (floor, target_of(floor));
             }
-            solver.operator_mut().jacobian_into(t, &u, &mut jac)?;
-            let floor = round_off_floor(&u[..n], speed, &jac, &mut scratch);
+            problem.jacobian_into(t, &u, &mut jac)?;
+            let floor = round_off_floor(problem, &u, speed, &jac, &mut scratch);
             known_floor = Some(floor);
             if res <= best.0 {
                 best.0 = res;
@@ -326,7 +359,7 @@ impl SteadySolver {
                 break (floor, target_of(floor));
             }
             if iterations == self.max_iterations || !res.is_finite() {
-                solver.set_state_vector(&best.1)?;
+                output.copy_from_slice(&best.1);
                 return Err(fail(iterations, &best, history));
             }
             if pattern.is_none() {
@@ -358,9 +391,9 @@ impl SteadySolver {
                 for i in 0..n {
                     trial[i] += T::of(delta[(i, 0)]);
                 }
-                match solver.operator_mut().rhs(t, &trial, &mut r_trial) {
+                match problem.rhs(t, &trial, &mut r_trial) {
                     Ok(s) => {
-                        let res_new = steady_residual(&trial[..n], s, |i| r_trial[i]);
+                        let res_new = problem.residual_norm(&trial, s, &|i| r_trial[i]);
                         if res_new.is_finite() {
                             steps.push(dtau);
                             dtau = (dtau * res / res_new.max(1e-300)).min(1e15);
@@ -378,13 +411,13 @@ impl SteadySolver {
                 }
             }
             if !accepted {
-                solver.set_state_vector(&best.1)?;
+                output.copy_from_slice(&best.1);
                 return Err(fail(iterations, &best, history));
             }
             iterations += 1;
             history.push(res);
         };
-        solver.set_state_vector(&u)?;
+        output.copy_from_slice(&u);
         Ok(NewtonReport {
             iterations,
             history,

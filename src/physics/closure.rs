@@ -29,7 +29,7 @@ pub trait Closure<T: Real> {
 /// γ = 9 (α = 1.1), its published code α = 4/3.
 ///
 /// ```
-/// use bloodflow1d::closure::{Closure, PowerLawProfile};
+/// use bloodflow1d::physics::closure::{Closure, PowerLawProfile};
 /// let p = PowerLawProfile::from_gamma(9.0_f64).unwrap();
 /// assert!((p.alpha() - 1.1).abs() < 1e-15);
 /// let q = PowerLawProfile::from_alpha(4.0_f64 / 3.0).unwrap();

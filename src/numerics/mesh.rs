@@ -13,7 +13,7 @@ impl<T: Real> Mesh<T> {
     /// N >= 1 uniform elements on [0, length].
     ///
     /// ```
-    /// use bloodflow1d::mesh::Mesh;
+    /// use bloodflow1d::numerics::mesh::Mesh;
     /// let m = Mesh::uniform(6.0, 3).unwrap();
     /// assert_eq!(m.nodes(), &[0.0, 2.0, 4.0, 6.0]);
     /// assert!(Mesh::<f64>::uniform(6.0, 0).is_err());

@@ -20,11 +20,11 @@
 //! c^2 = (A/ρ) ∂p1/∂A. With constant R0 the two models coincide exactly.
 
 use crate::Real;
-use crate::closure::Closure;
-use crate::geometry::Geometry;
-use crate::law::{BalanceLaw, State};
-use crate::vessel::{Vessel, VesselPoint};
-use crate::wall::WallLaw;
+use crate::numerics::law::{BalanceLaw, State};
+use crate::physics::closure::Closure;
+use crate::physics::geometry::Geometry;
+use crate::physics::vessel::{Vessel, VesselPoint};
+use crate::physics::wall::WallLaw;
 use nalgebra::Matrix2;
 
 /// A blood-flow model: a [`BalanceLaw`] in (A, Q) with a pressure.

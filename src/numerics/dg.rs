@@ -7,60 +7,31 @@
 //!                        - F*_{e+1/2} φ_j(1) + F*_{e-1/2} φ_j(-1),
 //!
 //! with Gauss quadrature for the integrals, a [`NumericalFlux`] at interior
-//! interfaces and a [`BoundaryFlux`] at z = 0 and z = L. The operator knows
-//! a model only as a [`BalanceLaw`].
+//! interfaces and end values supplied from outside at z = 0 and z = L. The
+//! operator knows a model only as a [`BalanceLaw`].
 //!
-//! Unknowns are stored flat, `[(e * (k+1) + j) * 2 + v]`, followed by four
-//! slots whose time derivatives are the boundary fluxes F*(0) and F*(L): a
-//! time integrator therefore accumulates ∫ F* dt consistently with the
-//! scheme (used for exact mass bookkeeping).
+//! A right-hand side is evaluated in phases, so that whatever lies beyond
+//! the ends (an [`EndCondition`](crate::numerics::ends::EndCondition), later
+//! a junction of several domains) sees the traces of a stage before the
+//! fluxes are formed: [`DgOperator::traces`] computes the traces of every
+//! element; the caller turns the two end traces into [`EndValue`]s (with
+//! [`DgOperator::end_value`]); [`DgOperator::finish`] forms the interface
+//! fluxes and the volume terms. [`DgSemidiscretization`](crate::numerics::semidiscretization::DgSemidiscretization)
+//! does this for one domain with two end conditions.
+//!
+//! Coefficients are stored flat, `[(e * (k+1) + j) * 2 + v]`.
+//!
+//! May import: the scalar, [`crate::error`] and the other numerics modules.
 
 use crate::Real;
-use crate::basis::{MAX_DEGREE, ReferenceElement};
 use crate::error::NumericsError;
-use crate::flux::NumericalFlux;
-use crate::law::{BalanceLaw, State};
-use crate::mesh::Mesh;
-use crate::source::{QuadratureData, SourceDiscretization};
-use crate::time::SemiDiscretization;
+use crate::numerics::basis::{MAX_DEGREE, ReferenceElement};
+use crate::numerics::ends::{EndFlux, EndState, EndValue, Side};
+use crate::numerics::flux::NumericalFlux;
+use crate::numerics::law::{BalanceLaw, State};
+use crate::numerics::mesh::Mesh;
+use crate::numerics::source::{QuadratureData, SourceDiscretization};
 use nalgebra::Matrix2;
-
-/// Which end of the domain.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Side {
-    /// z = 0 (inlet).
-    Left,
-    /// z = L (outlet).
-    Right,
-}
-
-/// What a boundary treatment returns for one end at one stage.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BoundaryValue<T> {
-    /// Flux in the +z direction through the end.
-    pub flux: State<T>,
-    /// The exterior (boundary) state u_b the flux was formed with. The
-    /// operator uses it for the jump term of a gradient-dependent source,
-    /// N(u_mean) (u_b - u_i)/2, as at an interior interface.
-    pub exterior: State<T>,
-    /// The largest wave speed |λ| seen there (for the CFL condition).
-    pub speed: T,
-}
-
-/// A boundary treatment: the flux through a domain end.
-pub trait BoundaryFlux<T: Real, L: BalanceLaw<T>> {
-    /// The flux through the boundary on `side` at time t, given the
-    /// interior trace, with the exterior state and the wave speed.
-    fn boundary_flux<F: NumericalFlux<T>>(
-        &self,
-        law: &L,
-        flux: &F,
-        side: Side,
-        t: T,
-        interior: &State<T>,
-        p: &L::Point,
-    ) -> Result<BoundaryValue<T>, NumericsError>;
-}
 
 /// The largest entry of `x` (NaN entries ignored, zero for an empty slice),
 /// with independent lanes so that the compiler vectorises the scan.
@@ -95,17 +66,12 @@ pub enum InstructionSet {
     Baseline,
 }
 
-/// Number of trailing bookkeeping slots (∫ F*(0) dt and ∫ F*(L) dt).
-pub const BOUNDARY_SLOTS: usize = 4;
-
 /// The DG operator L(t, u).
 #[derive(Debug, Clone)]
-pub struct DgOperator<T: Real, L: BalanceLaw<T>, F, S, B> {
+pub struct DgOperator<T: Real, L: BalanceLaw<T>, F, S> {
     law: L,
     flux: F,
     source: S,
-    left: B,
-    right: B,
     mesh: Mesh<T>,
     element: ReferenceElement<T>,
     /// z at quadrature points, [e * nq + q].
@@ -125,29 +91,26 @@ pub struct DgOperator<T: Real, L: BalanceLaw<T>, F, S, B> {
     interface_jump: Vec<State<T>>,
     interface_speed: Vec<T>,
     instruction_set: InstructionSet,
+    arch: pulp::Arch,
     states: Vec<State<T>>,
     gradients: Vec<State<T>>,
     fluxes: Vec<State<T>>,
     sources: Vec<State<T>>,
 }
 
-impl<T, L, F, S, B> DgOperator<T, L, F, S, B>
+impl<T, L, F, S> DgOperator<T, L, F, S>
 where
     T: Real,
     L: BalanceLaw<T>,
     F: NumericalFlux<T>,
     S: SourceDiscretization<T, L>,
-    B: BoundaryFlux<T, L>,
 {
     /// Assembles the operator: precomputes the law's coefficients at every
     /// quadrature point and node.
-    #[allow(clippy::too_many_arguments)]
     pub fn new(
         law: L,
         flux: F,
         source: S,
-        left: B,
-        right: B,
         mesh: Mesh<T>,
         degree: usize,
         quadrature_points: usize,
@@ -171,8 +134,6 @@ where
             law,
             flux,
             source,
-            left,
-            right,
             inv_half_width: half_width.iter().map(|&h| T::one() / h).collect(),
             half_width,
             z_quad,
@@ -184,6 +145,7 @@ where
             interface_jump: vec![State::zeros(); ne + 1],
             interface_speed: vec![T::zero(); ne + 1],
             instruction_set: InstructionSet::Detect,
+            arch: pulp::Arch::new(),
             states: vec![State::zeros(); ne * nq],
             gradients: vec![State::zeros(); ne * nq],
             fluxes: vec![State::zeros(); ne * nq],
@@ -197,6 +159,10 @@ where
     /// depend on it).
     pub fn set_instruction_set(&mut self, set: InstructionSet) {
         self.instruction_set = set;
+        self.arch = match set {
+            InstructionSet::Detect => pulp::Arch::new(),
+            InstructionSet::Baseline => pulp::Arch::Scalar,
+        };
     }
 
     /// The instruction set in use.
@@ -224,13 +190,34 @@ where
     pub fn quadrature_points(&self) -> &[L::Point] {
         &self.points_quad
     }
-    /// The boundary treatments (left, right).
-    pub fn boundaries(&self) -> (&B, &B) {
-        (&self.left, &self.right)
+    /// The numerical flux.
+    pub fn numerical_flux(&self) -> &F {
+        &self.flux
     }
-    /// The boundary treatments (left, right), mutably.
-    pub fn boundaries_mut(&mut self) -> (&mut B, &mut B) {
-        (&mut self.left, &mut self.right)
+    /// Law coefficients at the element nodes (node 0 is z = 0, node N is z = L).
+    pub fn node_points(&self) -> &[L::Point] {
+        &self.points_node
+    }
+    /// The law's coefficients at one end.
+    pub fn end_point(&self, side: Side) -> &L::Point {
+        match side {
+            Side::Left => &self.points_node[0],
+            Side::Right => &self.points_node[self.mesh.elements()],
+        }
+    }
+    /// The position of one end (0 or L).
+    pub fn end_z(&self, side: Side) -> T {
+        match side {
+            Side::Left => self.mesh.nodes()[0],
+            Side::Right => self.mesh.length(),
+        }
+    }
+    /// The stable explicit time step for a CFL number and the largest wave
+    /// speed: dt = CFL h_min / ((2k + 1) max |λ|), the one CFL rule of the
+    /// crate (the factor 1/(2k + 1) is the stability limit of P^k DG with
+    /// SSP Runge–Kutta, up to the CFL number).
+    pub fn stable_time_step(&self, cfl: T, max_speed: T) -> T {
+        cfl * self.mesh.min_width() / (T::of_usize(2 * self.element.degree + 1) * max_speed)
     }
     /// The traces of the discrete solution `u` in element `e`: (u_h at its
     /// left end, u_h at its right end), i.e. Σ (-1)^j c_j and Σ c_j.
@@ -253,7 +240,7 @@ where
         let last = self.mesh.elements() - 1;
         (self.element_traces(u, 0).0, self.element_traces(u, last).1)
     }
-    /// Number of DG coefficients (without the bookkeeping slots).
+    /// Number of DG coefficients.
     pub fn coefficients(&self) -> usize {
         self.mesh.elements() * self.element.modes() * 2
     }
@@ -261,7 +248,7 @@ where
     /// Value of the discrete solution in element e at reference coordinate ξ.
     pub fn evaluate_in(&self, u: &[T], e: usize, xi: T) -> (State<T>, State<T>) {
         let m = self.element.modes();
-        let (p, dp) = crate::basis::legendre(self.element.degree, xi.as_f64());
+        let (p, dp) = crate::numerics::basis::legendre(self.element.degree, xi.as_f64());
         let mut v = State::zeros();
         let mut d = State::zeros();
         for j in 0..m {
@@ -272,30 +259,75 @@ where
         (v, d * self.inv_half_width[e])
     }
 
-    /// Dispatches on the number of modes, a compile-time constant in the
-    /// kernel so that the mode loops unroll.
-    #[inline(always)]
-    fn rhs_any_modes(&mut self, t: T, u: &[T], du: &mut [T]) -> Result<T, NumericsError> {
-        match self.element.modes() {
-            1 => self.rhs_modes::<1>(t, u, du),
-            2 => self.rhs_modes::<2>(t, u, du),
-            3 => self.rhs_modes::<3>(t, u, du),
-            4 => self.rhs_modes::<4>(t, u, du),
-            5 => self.rhs_modes::<5>(t, u, du),
-            6 => self.rhs_modes::<6>(t, u, du),
-            _ => self.rhs_modes::<7>(t, u, du),
+    /// Phase 1 of a right-hand side: the traces of every element of the
+    /// coefficients `u` (entries past the coefficients are ignored), checked
+    /// for admissibility. Returns the end traces (u_h at z = 0 and at z = L),
+    /// the interior states the end conditions work from.
+    pub fn traces(&mut self, t: T, u: &[T]) -> Result<(State<T>, State<T>), NumericsError> {
+        let arch = self.arch;
+        arch.dispatch(TraceKernel { op: self, t, u })
+    }
+
+    /// The end value for an exterior state supplied at `side`: the flux
+    /// (physical or numerical, as the state says), the exterior state and
+    /// the largest wave speed of both states.
+    pub fn end_value(&self, side: Side, interior: &State<T>, end: &EndState<T>) -> EndValue<T> {
+        let p = self.end_point(side);
+        let ub = end.exterior;
+        match end.flux {
+            EndFlux::Numerical => {
+                let (flux, speed) = match side {
+                    Side::Left => self.flux.flux(&self.law, &ub, interior, p),
+                    Side::Right => self.flux.flux(&self.law, interior, &ub, p),
+                };
+                EndValue {
+                    flux,
+                    exterior: ub,
+                    speed,
+                }
+            }
+            EndFlux::Physical => {
+                let [a, b] = self.law.eigenvalues(&ub, p);
+                let [c, d] = self.law.eigenvalues(interior, p);
+                EndValue {
+                    flux: self.law.flux(&ub, p),
+                    exterior: ub,
+                    speed: a.abs().max(b.abs()).max(c.abs()).max(d.abs()),
+                }
+            }
         }
     }
 
-    /// The right-hand side for MD = k + 1 modes: traces, interface fluxes
-    /// (in one batch), jump terms, then the element terms.
-    #[inline(always)]
-    fn rhs_modes<const MD: usize>(
+    /// Phase 3 of a right-hand side: with the end values of this stage, the
+    /// interface fluxes, the jump terms and the element terms of `u` (the
+    /// coefficients last passed to [`DgOperator::traces`]) into
+    /// `du[..coefficients]`. Returns the largest wave speed seen.
+    pub fn finish(
         &mut self,
         t: T,
         u: &[T],
+        left: &EndValue<T>,
+        right: &EndValue<T>,
         du: &mut [T],
     ) -> Result<T, NumericsError> {
+        let arch = self.arch;
+        arch.dispatch(FinishKernel {
+            op: self,
+            t,
+            u,
+            ends: [left, right],
+            du,
+        })
+    }
+
+    /// The traces for MD = k + 1 modes (a compile-time constant in the
+    /// kernel, so that the mode loops unroll).
+    #[inline(always)]
+    fn traces_modes<const MD: usize>(
+        &mut self,
+        t: T,
+        u: &[T],
+    ) -> Result<(State<T>, State<T>), NumericsError> {
         let ne = self.mesh.elements();
         let coefficients = &u[..ne * MD * 2];
         for (e, ue) in coefficients.chunks_exact(MD * 2).enumerate() {
@@ -327,23 +359,20 @@ where
         {
             return Err(self.inadmissible(t, nodes[i + 1], &self.right_trace[i]));
         }
+        Ok((self.left_trace[0], self.right_trace[ne - 1]))
+    }
 
-        let left = self.left.boundary_flux(
-            &self.law,
-            &self.flux,
-            Side::Left,
-            t,
-            &self.left_trace[0],
-            &self.points_node[0],
-        )?;
-        let right = self.right.boundary_flux(
-            &self.law,
-            &self.flux,
-            Side::Right,
-            t,
-            &self.right_trace[ne - 1],
-            &self.points_node[ne],
-        )?;
+    /// Interface fluxes (in one batch), jump terms, then the element terms,
+    /// for MD = k + 1 modes.
+    #[inline(always)]
+    fn finish_modes<const MD: usize>(
+        &mut self,
+        t: T,
+        u: &[T],
+        [left, right]: [&EndValue<T>; 2],
+        du: &mut [T],
+    ) -> Result<T, NumericsError> {
+        let ne = self.mesh.elements();
         (self.interface_flux[0], self.interface_speed[0]) = (left.flux, left.speed);
         (self.interface_flux[ne], self.interface_speed[ne]) = (right.flux, right.speed);
         self.flux.flux_batch(
@@ -382,11 +411,6 @@ where
         }
 
         self.volume_terms::<MD>(t, u, du, gradients)?;
-        let tail = self.coefficients();
-        du[tail] = self.interface_flux[0][0];
-        du[tail + 1] = self.interface_flux[0][1];
-        du[tail + 2] = self.interface_flux[ne][0];
-        du[tail + 3] = self.interface_flux[ne][1];
         Ok(max_speed)
     }
 
@@ -490,15 +514,17 @@ where
         Ok(())
     }
 
-    /// The Jacobian ∂L/∂u of the semi-discrete operator at (t, u), as
-    /// (row, column, value) triplets over the DG coefficients (bookkeeping
-    /// slots excluded). Volume terms use the law's analytic flux and source
-    /// Jacobians (the pointwise source discretisation), interfaces the
-    /// numerical flux's Jacobian and the derivative of the jump term (the
-    /// variation of N(ū) by central differences); the boundary fluxes are
-    /// differentiated by central differences in the interior trace. The
-    /// triplets (duplicates are to be summed) always come in the same order
-    /// with the same indices, so a sparsity pattern can be reused.
+    /// The Jacobian ∂L/∂u of the volume terms and interior interfaces at
+    /// (t, u), as (row, column, value) triplets over the DG coefficients.
+    /// The end fluxes are not included: whoever supplies the end values adds
+    /// their blocks (with [`DgOperator::end_lift_weight`] and
+    /// [`DgOperator::end_trace_weight`]). Volume terms use the law's analytic
+    /// flux Jacobian and the source discretisation's Jacobian (an error if
+    /// it provides none), interfaces the numerical flux's Jacobian and the
+    /// derivative of the jump term (the variation of N(ū) by central
+    /// differences). The triplets (duplicates are to be summed) always come
+    /// in the same order with the same indices, so a sparsity pattern can be
+    /// reused.
     pub fn jacobian(&mut self, t: T, u: &[T]) -> Result<Vec<(usize, usize, T)>, NumericsError> {
         let mut out = Vec::new();
         self.jacobian_into(t, u, &mut out)?;
@@ -568,7 +594,11 @@ where
                     return Err(self.inadmissible(t, self.z_quad[e * nq + q], &v));
                 }
                 let jf = self.law.flux_jacobian(&v, pt);
-                let (ju, jdu) = self.law.source_jacobian(&v, &dv, pt);
+                let z = self.z_quad[e * nq + q];
+                let (ju, jdu) = self
+                    .source
+                    .source_jacobian(&self.law, t, z, &v, &dv, pt)
+                    .ok_or(NumericsError::NoSourceJacobian)?;
                 for j in 0..m {
                     let wd = self.element.w_dphi[q * m + j];
                     let wp = self.element.w_phi[q * m + j] * h2;
@@ -629,56 +659,61 @@ where
                 }
             }
         }
-        // boundaries: central differences in the interior trace of the
-        // boundary flux together with the jump term it brings
-        for (side, e) in [(Side::Left, 0), (Side::Right, ne - 1)] {
-            let (ub, pt, bc) = match side {
-                Side::Left => (trace(0, false), &self.points_node[0], &self.left),
-                Side::Right => (trace(ne - 1, true), &self.points_node[ne], &self.right),
-            };
-            let mut db = Matrix2::<T>::zeros();
-            for c in 0..2 {
-                let h = T::difference_step() * ub[c].abs().max(T::difference_step() * ub[0].abs());
-                let (mut up, mut dn) = (ub, ub);
-                up[c] += h;
-                dn[c] -= h;
-                let fp = self.lifted_boundary_flux(bc, side, t, &up, pt)?;
-                let fm = self.lifted_boundary_flux(bc, side, t, &dn, pt)?;
-                let d = (fp - fm) / (h + h);
-                db[(0, c)] = d[0];
-                db[(1, c)] = d[1];
-            }
-            for j in 0..m {
-                for l in 0..m {
-                    let b = match side {
-                        Side::Left => db * (row_scale(e, j) * sign(j) * sign(l)),
-                        Side::Right => -db * row_scale(e, j),
-                    };
-                    push_block(out, e, j, e, l, &b);
-                }
-            }
-        }
         Ok(())
     }
 
-    /// What the boundary on `side` contributes at the end node, in the form
-    /// the lifting uses: F*(0) + J(0) at z = 0, F*(L) - J(L) at z = L.
-    fn lifted_boundary_flux(
-        &self,
-        bc: &B,
-        side: Side,
-        t: T,
-        interior: &State<T>,
-        p: &L::Point,
-    ) -> Result<State<T>, NumericsError> {
-        let b = bc.boundary_flux(&self.law, &self.flux, side, t, interior, p)?;
-        if !self.law.source_uses_gradient() {
-            return Ok(b.flux);
+    /// The element at one end (0 or N - 1).
+    pub fn end_element(&self, side: Side) -> usize {
+        match side {
+            Side::Left => 0,
+            Side::Right => self.mesh.elements() - 1,
         }
-        Ok(match side {
-            Side::Left => b.flux + self.node_jump(&b.exterior, interior, p),
-            Side::Right => b.flux - self.node_jump(interior, &b.exterior, p),
-        })
+    }
+
+    /// The index of coefficient j of component v in element e.
+    pub fn coefficient_index(&self, e: usize, j: usize, v: usize) -> usize {
+        (e * self.element.modes() + j) * 2 + v
+    }
+
+    /// What an end value contributes at the end node, in the form the
+    /// lifting uses: F*(0) + J(0) at z = 0 and F*(L) - J(L) at z = L, with
+    /// J the jump term of a gradient-dependent source against the exterior
+    /// state.
+    pub fn lifted_end_flux(
+        &self,
+        side: Side,
+        interior: &State<T>,
+        value: &EndValue<T>,
+    ) -> State<T> {
+        if !self.law.source_uses_gradient() {
+            return value.flux;
+        }
+        let p = self.end_point(side);
+        match side {
+            Side::Left => value.flux + self.node_jump(&value.exterior, interior, p),
+            Side::Right => value.flux - self.node_jump(interior, &value.exterior, p),
+        }
+    }
+
+    /// ∂(du of coefficient j of the end element)/∂(lifted end flux), the same
+    /// for both components: +(2j+1)/h (-1)^j at z = 0, -(2j+1)/h at z = L.
+    pub fn end_lift_weight(&self, side: Side, j: usize) -> T {
+        let e = self.end_element(side);
+        let scale = T::of_usize(2 * j + 1) * T::of(0.5) * self.inv_half_width[e];
+        match side {
+            Side::Left if j % 2 == 1 => -scale,
+            Side::Left => scale,
+            Side::Right => -scale,
+        }
+    }
+
+    /// ∂(end trace)/∂(coefficient l of the end element), the same for both
+    /// components: (-1)^l at z = 0, 1 at z = L.
+    pub fn end_trace_weight(&self, side: Side, l: usize) -> T {
+        match side {
+            Side::Left if l % 2 == 1 => -T::one(),
+            _ => T::one(),
+        }
     }
 
     /// The jump term N(ū) (u+ - u-)/2 at a node with the states u- (left
@@ -699,49 +734,68 @@ where
     }
 }
 
-impl<T, L, F, S, B> SemiDiscretization<T> for DgOperator<T, L, F, S, B>
-where
-    T: Real,
-    L: BalanceLaw<T>,
-    F: NumericalFlux<T>,
-    S: SourceDiscretization<T, L>,
-    B: BoundaryFlux<T, L>,
-{
-    fn len(&self) -> usize {
-        self.coefficients() + BOUNDARY_SLOTS
-    }
-
-    fn rhs(&mut self, t: T, u: &[T], du: &mut [T]) -> Result<T, NumericsError> {
-        let arch = match self.instruction_set {
-            InstructionSet::Detect => pulp::Arch::new(),
-            InstructionSet::Baseline => pulp::Arch::Scalar,
-        };
-        arch.dispatch(RhsKernel { op: self, t, u, du })
-    }
-}
-
-/// One right-hand-side evaluation as a unit of work for `pulp`'s runtime
+/// Phase 1 of a right-hand side as a unit of work for `pulp`'s runtime
 /// instruction-set dispatch: everything inlined into it is compiled for the
 /// best instruction set the processor offers (AVX2 on x86-64-v3), without a
 /// change in the results (no fused multiply-adds are introduced).
-struct RhsKernel<'a, T: Real, L: BalanceLaw<T>, F, S, B> {
-    op: &'a mut DgOperator<T, L, F, S, B>,
+struct TraceKernel<'a, T: Real, L: BalanceLaw<T>, F, S> {
+    op: &'a mut DgOperator<T, L, F, S>,
     t: T,
     u: &'a [T],
-    du: &'a mut [T],
 }
 
-impl<T, L, F, S, B> pulp::WithSimd for RhsKernel<'_, T, L, F, S, B>
+impl<T, L, F, S> pulp::WithSimd for TraceKernel<'_, T, L, F, S>
 where
     T: Real,
     L: BalanceLaw<T>,
     F: NumericalFlux<T>,
     S: SourceDiscretization<T, L>,
-    B: BoundaryFlux<T, L>,
+{
+    type Output = Result<(State<T>, State<T>), NumericsError>;
+    #[inline(always)]
+    fn with_simd<Simd: pulp::Simd>(self, _simd: Simd) -> Self::Output {
+        let (op, t, u) = (self.op, self.t, self.u);
+        match op.element.modes() {
+            1 => op.traces_modes::<1>(t, u),
+            2 => op.traces_modes::<2>(t, u),
+            3 => op.traces_modes::<3>(t, u),
+            4 => op.traces_modes::<4>(t, u),
+            5 => op.traces_modes::<5>(t, u),
+            6 => op.traces_modes::<6>(t, u),
+            _ => op.traces_modes::<7>(t, u),
+        }
+    }
+}
+
+/// Phase 3 of a right-hand side as a unit of work for `pulp` (see
+/// [`TraceKernel`]).
+struct FinishKernel<'a, T: Real, L: BalanceLaw<T>, F, S> {
+    op: &'a mut DgOperator<T, L, F, S>,
+    t: T,
+    u: &'a [T],
+    ends: [&'a EndValue<T>; 2],
+    du: &'a mut [T],
+}
+
+impl<T, L, F, S> pulp::WithSimd for FinishKernel<'_, T, L, F, S>
+where
+    T: Real,
+    L: BalanceLaw<T>,
+    F: NumericalFlux<T>,
+    S: SourceDiscretization<T, L>,
 {
     type Output = Result<T, NumericsError>;
     #[inline(always)]
     fn with_simd<Simd: pulp::Simd>(self, _simd: Simd) -> Self::Output {
-        self.op.rhs_any_modes(self.t, self.u, self.du)
+        let (op, t, u, ends, du) = (self.op, self.t, self.u, self.ends, self.du);
+        match op.element.modes() {
+            1 => op.finish_modes::<1>(t, u, ends, du),
+            2 => op.finish_modes::<2>(t, u, ends, du),
+            3 => op.finish_modes::<3>(t, u, ends, du),
+            4 => op.finish_modes::<4>(t, u, ends, du),
+            5 => op.finish_modes::<5>(t, u, ends, du),
+            6 => op.finish_modes::<6>(t, u, ends, du),
+            _ => op.finish_modes::<7>(t, u, ends, du),
+        }
     }
 }

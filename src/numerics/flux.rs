@@ -5,7 +5,7 @@
 //! Consistency F*(u, u) = F(u) holds for all of them.
 
 use crate::Real;
-use crate::law::{BalanceLaw, State};
+use crate::numerics::law::{BalanceLaw, State};
 use nalgebra::Matrix2;
 
 /// A numerical flux for a two-component balance law.

@@ -88,7 +88,7 @@ pub enum Stiffness<T> {
 /// ([`SqrtAreaWall::from_beta`]).
 ///
 /// ```
-/// use bloodflow1d::wall::{GeometryPoint, SqrtAreaWall, WallLaw};
+/// use bloodflow1d::physics::wall::{GeometryPoint, SqrtAreaWall, WallLaw};
 /// // Table 1 of the paper, CGS: h = 0.06 cm, E = 5.02e6 dyn/cm^2, σ = 0.5, R0* = 0.18 cm
 /// let wall = SqrtAreaWall::thin_shell(0.06_f64, 5.02e6, 0.5, 0.18, 0.0).unwrap();
 /// let pt = wall.point(&GeometryPoint { z: 0.0, radius: 0.18, ..Default::default() });

@@ -44,7 +44,7 @@ fn check_length<T: Real>(length: T) -> Result<T, ParameterError> {
 /// A straight vessel: R0(z) = R0 for all z.
 ///
 /// ```
-/// use bloodflow1d::geometry::{Geometry, Uniform};
+/// use bloodflow1d::physics::geometry::{Geometry, Uniform};
 /// let g = Uniform::new(10.0, 0.5).unwrap();
 /// assert_eq!(g.radius(3.0), 0.5);
 /// assert_eq!(g.radius_derivative(3.0), 0.0);
@@ -135,7 +135,7 @@ impl<T: Real> Geometry<T> for LinearTaper<T> {
 /// evaluates the same shape with z measured in units of `scale` cm.
 ///
 /// ```
-/// use bloodflow1d::geometry::{Geometry, PaperStenosis};
+/// use bloodflow1d::physics::geometry::{Geometry, PaperStenosis};
 /// let g = PaperStenosis::new(6.0, 0.18, 0.5).unwrap();
 /// let (zmin, rmin) = (0..6001)
 ///     .map(|i| { let z = i as f64 * 1e-3; (z, g.radius(z)) })
@@ -230,7 +230,7 @@ impl<T: Real> Geometry<T> for PaperStenosis<T> {
 /// polynomials are continued.
 ///
 /// ```
-/// use bloodflow1d::geometry::{Geometry, Tabulated};
+/// use bloodflow1d::physics::geometry::{Geometry, Tabulated};
 /// let z: Vec<f64> = (0..=10).map(|i| i as f64).collect();
 /// let r: Vec<f64> = z.iter().map(|z| 1.0 + 0.1 * z).collect();
 /// let g = Tabulated::new(&z, &r).unwrap();

@@ -12,7 +12,8 @@
 //! loop the compiler can vectorise.
 
 use crate::Real;
-use crate::law::{BalanceLaw, State};
+use crate::numerics::law::{BalanceLaw, State};
+use nalgebra::Matrix2;
 
 /// Quadrature data of a batch of points (the DG operator passes all of its
 /// quadrature points at once, ordered `[e * points_per_element + q]`).
@@ -52,6 +53,22 @@ pub trait SourceDiscretization<T: Real, L: BalanceLaw<T>> {
         }
         self.sources(law, data, sources);
     }
+
+    /// (∂S/∂u, ∂S/∂(∂z u)) of the discrete source at one quadrature point
+    /// (time t, position z), for the steady Newton solver; `None` (the
+    /// default) if the discretisation provides no Jacobian, in which case
+    /// the Newton solver reports that instead of converging slowly.
+    fn source_jacobian(
+        &self,
+        _law: &L,
+        _t: T,
+        _z: T,
+        _u: &State<T>,
+        _du: &State<T>,
+        _p: &L::Point,
+    ) -> Option<(Matrix2<T>, Matrix2<T>)> {
+        None
+    }
 }
 
 /// S(u, ∂z u) evaluated at each quadrature point (the paper's choice).
@@ -76,13 +93,25 @@ impl<T: Real, L: BalanceLaw<T>> SourceDiscretization<T, L> for Pointwise {
     ) {
         law.flux_and_source_batch(d.states, d.gradients, d.points, fluxes, sources);
     }
+
+    fn source_jacobian(
+        &self,
+        law: &L,
+        _t: T,
+        _z: T,
+        u: &State<T>,
+        du: &State<T>,
+        p: &L::Point,
+    ) -> Option<(Matrix2<T>, Matrix2<T>)> {
+        Some(law.source_jacobian(u, du, p))
+    }
 }
 
 /// Another discretisation plus an explicit forcing f(z, t), e.g. for the
 /// method of manufactured solutions.
 ///
 /// ```
-/// use bloodflow1d::source::{Forced, Pointwise};
+/// use bloodflow1d::numerics::source::{Forced, Pointwise};
 /// use bloodflow1d::State;
 /// let forced = Forced::new(Pointwise, |z: f64, t: f64| State::new(0.0, z * t));
 /// # let _ = forced;
@@ -121,5 +150,18 @@ impl<T: Real, L: BalanceLaw<T>, S: SourceDiscretization<T, L>, F: Fn(T, T) -> St
         for (o, &z) in sources.iter_mut().zip(d.z) {
             *o += (self.forcing)(z, d.t);
         }
+    }
+
+    /// The inner discretisation's Jacobian (the forcing does not depend on u).
+    fn source_jacobian(
+        &self,
+        law: &L,
+        t: T,
+        z: T,
+        u: &State<T>,
+        du: &State<T>,
+        p: &L::Point,
+    ) -> Option<(Matrix2<T>, Matrix2<T>)> {
+        self.inner.source_jacobian(law, t, z, u, du, p)
     }
 }

@@ -1,0 +1,515 @@
+//! Prescribed functions of time: constants, closures, periodic tables with
+//! periodic C² cubic-spline interpolation (read from openBF's two-column
+//! `.dat` files, say), and Fourier series.
+//!
+//! Units are the caller's: a table read from a file in SI stays in SI
+//! unless [`PeriodicSpline::scaled`] converts it.
+//!
+//! May import: the scalar and [`crate::error`].
+
+use std::sync::Arc;
+
+use crate::Real;
+use crate::error::{Error, ParameterError};
+
+/// A prescribed function of time.
+///
+/// Anything that converts into one is accepted where a waveform is
+/// expected: a number, a closure `Fn(t) -> value`, a [`PeriodicSpline`] or
+/// a [`FourierSeries`].
+///
+/// ```
+/// use bloodflow1d::boundary::{FourierSeries, PeriodicSpline, Waveform};
+/// let constant: Waveform<f64> = 2.0.into();
+/// let pulse: Waveform<f64> = (|t: f64| (-1e4 * (t - 0.05) * (t - 0.05)).exp()).into();
+/// let table = PeriodicSpline::new(&[0.0, 0.25, 0.5, 0.75, 1.0], &[1.0, 2.0, 1.0, 0.0, 1.0])?;
+/// let table: Waveform<f64> = table.into();
+/// let series: Waveform<f64> = FourierSeries::new(1.0, 5.0, vec![1.0], vec![0.0])?.into();
+/// assert_eq!(constant.at(7.0), 2.0);
+/// assert!((pulse.at(0.05) - 1.0).abs() < 1e-15);
+/// assert!((table.at(1.25) - 2.0).abs() < 1e-12); // periodic
+/// assert!((series.at(0.5) - 4.0).abs() < 1e-12);
+/// # Ok::<(), bloodflow1d::Error>(())
+/// ```
+#[derive(Clone)]
+pub enum Waveform<T> {
+    /// A constant value.
+    Constant(T),
+    /// Any function of t.
+    Function(Arc<dyn Fn(T) -> T + Send + Sync>),
+    /// A periodic table, interpolated by a periodic cubic spline.
+    Periodic(Arc<PeriodicSpline<T>>),
+    /// A Fourier series.
+    Fourier(Arc<FourierSeries<T>>),
+}
+
+impl<T: Real> Waveform<T> {
+    /// A waveform from a closure.
+    pub fn function(f: impl Fn(T) -> T + Send + Sync + 'static) -> Self {
+        Self::Function(Arc::new(f))
+    }
+    /// Value at t.
+    pub fn at(&self, t: T) -> T {
+        match self {
+            Self::Constant(c) => *c,
+            Self::Function(f) => f(t),
+            Self::Periodic(s) => s.at(t),
+            Self::Fourier(f) => f.at(t),
+        }
+    }
+    /// The period, for periodic waveforms (tables and series).
+    pub fn period(&self) -> Option<T> {
+        match self {
+            Self::Periodic(s) => Some(s.period()),
+            Self::Fourier(f) => Some(f.period),
+            _ => None,
+        }
+    }
+    /// The mean over one period, for periodic waveforms (exact for the
+    /// interpolant).
+    pub fn mean(&self) -> Option<T> {
+        match self {
+            Self::Periodic(s) => Some(s.mean()),
+            Self::Fourier(f) => Some(f.mean),
+            Self::Constant(c) => Some(*c),
+            Self::Function(_) => None,
+        }
+    }
+}
+
+impl<T: core::fmt::Debug> core::fmt::Debug for Waveform<T> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Constant(c) => write!(f, "Constant({c:?})"),
+            Self::Function(_) => write!(f, "Function(..)"),
+            Self::Periodic(s) => {
+                write!(f, "Periodic({} samples, period {:?})", s.t.len(), s.period)
+            }
+            Self::Fourier(s) => write!(
+                f,
+                "Fourier({} harmonics, period {:?})",
+                s.cos.len(),
+                s.period
+            ),
+        }
+    }
+}
+
+impl From<f64> for Waveform<f64> {
+    fn from(c: f64) -> Self {
+        Self::Constant(c)
+    }
+}
+
+impl From<f32> for Waveform<f32> {
+    fn from(c: f32) -> Self {
+        Self::Constant(c)
+    }
+}
+
+impl<T: Real, F: Fn(T) -> T + Send + Sync + 'static> From<F> for Waveform<T> {
+    fn from(f: F) -> Self {
+        Self::Function(Arc::new(f))
+    }
+}
+
+impl<T> From<PeriodicSpline<T>> for Waveform<T> {
+    fn from(s: PeriodicSpline<T>) -> Self {
+        Self::Periodic(Arc::new(s))
+    }
+}
+
+impl<T> From<FourierSeries<T>> for Waveform<T> {
+    fn from(s: FourierSeries<T>) -> Self {
+        Self::Fourier(Arc::new(s))
+    }
+}
+
+/// A periodic table (t_i, y_i) interpolated by the periodic cubic spline:
+/// the piecewise cubic through every sample whose value, slope and
+/// curvature are continuous everywhere, across the period's end included
+/// (C²). Values may be zero or negative (diastolic backflow).
+///
+/// The table is closed: its last sample is one period after the first and
+/// repeats the first value (openBF's `.dat` files are written so). Use
+/// [`PeriodicSpline::with_period`] for an open table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PeriodicSpline<T> {
+    /// Sample times t_0 < ... < t_n (t_n = t_0 + period).
+    t: Vec<T>,
+    /// Samples, y_n = y_0.
+    y: Vec<T>,
+    /// Second derivatives at the samples, m_n = m_0.
+    m: Vec<T>,
+    period: T,
+}
+
+impl<T: Real> PeriodicSpline<T> {
+    /// A closed table: `t` strictly increasing (at least 3 samples), the
+    /// last value equal to the first within 1e-9 of the largest |value|
+    /// (the period is t_n - t_0).
+    pub fn new(t: &[T], y: &[T]) -> Result<Self, ParameterError> {
+        if t.len() != y.len() || t.len() < 3 {
+            return Err(ParameterError::new(
+                "t.len()",
+                t.len() as f64,
+                "at least 3 samples, as many times as values",
+            ));
+        }
+        let n = y.len() - 1;
+        let size = y.iter().fold(T::zero(), |m, v| m.max(v.abs()));
+        if (y[n] - y[0]).abs() > T::resolvable(1e-9) * size {
+            return Err(ParameterError::new(
+                "y[last]",
+                y[n].as_f64(),
+                "the first value (a closed periodic table repeats its first sample one \
+                 period later; use PeriodicSpline::with_period for an open table)",
+            ));
+        }
+        let mut y = y.to_vec();
+        y[n] = y[0];
+        Self::build(t.to_vec(), y)
+    }
+
+    /// An open table: samples at `t` (strictly increasing, at least 2) of
+    /// a function of the given period (> t_last - t_first).
+    pub fn with_period(t: &[T], y: &[T], period: T) -> Result<Self, ParameterError> {
+        if t.len() != y.len() || t.len() < 2 {
+            return Err(ParameterError::new(
+                "t.len()",
+                t.len() as f64,
+                "at least 2 samples, as many times as values",
+            ));
+        }
+        let span = t[t.len() - 1] - t[0];
+        if !(period > span && period.is_finite()) {
+            return Err(ParameterError::new(
+                "period",
+                period.as_f64(),
+                "a period longer than the table's time span",
+            ));
+        }
+        let (mut t, mut y) = (t.to_vec(), y.to_vec());
+        t.push(t[0] + period);
+        y.push(y[0]);
+        Self::build(t, y)
+    }
+
+    fn build(t: Vec<T>, y: Vec<T>) -> Result<Self, ParameterError> {
+        if let Some(i) = t.iter().position(|v| !v.is_finite()) {
+            return Err(ParameterError::new(
+                "t[i]",
+                t[i].as_f64(),
+                "finite sample times",
+            ));
+        }
+        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+            return Err(ParameterError::new(
+                "y[i]",
+                y[i].as_f64(),
+                "finite sample values",
+            ));
+        }
+        if let Some(i) = t.windows(2).position(|w| w[1] <= w[0]) {
+            return Err(ParameterError::new(
+                "t[i + 1] - t[i]",
+                (t[i + 1] - t[i]).as_f64(),
+                "strictly increasing sample times",
+            ));
+        }
+        let n = t.len() - 1; // intervals = unknown second derivatives
+        let h: Vec<T> = t.windows(2).map(|w| w[1] - w[0]).collect();
+        let slope: Vec<T> = (0..n).map(|i| (y[i + 1] - y[i]) / h[i]).collect();
+        // cyclic tridiagonal system for m_0..m_{n-1}:
+        // h_{i-1} m_{i-1} + 2 (h_{i-1} + h_i) m_i + h_i m_{i+1} = 6 (s_i - s_{i-1})
+        let prev = |i: usize| (i + n - 1) % n;
+        let sub: Vec<T> = (0..n).map(|i| h[prev(i)]).collect();
+        let diag: Vec<T> = (0..n).map(|i| T::of(2.0) * (h[prev(i)] + h[i])).collect();
+        let sup: Vec<T> = h.clone();
+        let rhs: Vec<T> = (0..n)
+            .map(|i| T::of(6.0) * (slope[i] - slope[prev(i)]))
+            .collect();
+        let mut m = solve_cyclic(&sub, &diag, &sup, &rhs);
+        m.push(m[0]);
+        let period = t[n] - t[0];
+        Ok(Self { t, y, m, period })
+    }
+
+    /// Reads a closed table from a text file of two whitespace-separated
+    /// columns `t value` (openBF's `*_inlet.dat`); blank lines and lines
+    /// starting with `#` are skipped. Errors name the file and the line.
+    pub fn read(path: impl AsRef<std::path::Path>) -> Result<Self, Error> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)?;
+        let (mut t, mut y) = (Vec::new(), Vec::new());
+        let bad = |line: usize, reason: String| Error::InvalidInput {
+            path: path.display().to_string(),
+            line,
+            reason,
+        };
+        for (k, line) in text.lines().enumerate() {
+            let line_no = k + 1;
+            let s = line.trim();
+            if s.is_empty() || s.starts_with('#') {
+                continue;
+            }
+            let cols: Vec<&str> = s.split_whitespace().collect();
+            if cols.len() != 2 {
+                return Err(bad(
+                    line_no,
+                    format!("expected 2 columns (t value), found {}", cols.len()),
+                ));
+            }
+            let parse = |c: &str| {
+                c.parse::<f64>()
+                    .map_err(|e| bad(line_no, format!("`{c}` is not a number ({e})")))
+            };
+            t.push(T::of(parse(cols[0])?));
+            y.push(T::of(parse(cols[1])?));
+        }
+        Self::new(&t, &y).map_err(|e| bad(0, e.to_string()))
+    }
+
+    /// The same table with times multiplied by `time` and values by `value`
+    /// (unit conversion: SI m³/s to CGS cm³/s is `scaled(1.0, 1e6)`).
+    pub fn scaled(&self, time: T, value: T) -> Result<Self, ParameterError> {
+        crate::error::check("time", time, "a positive factor", |f| f > T::zero())?;
+        let t: Vec<T> = self.t.iter().map(|&x| x * time).collect();
+        let y: Vec<T> = self.y.iter().map(|&x| x * value).collect();
+        Self::build(t, y)
+    }
+
+    /// The period.
+    pub fn period(&self) -> T {
+        self.period
+    }
+
+    /// The sample times (closed: the last is one period after the first).
+    pub fn times(&self) -> &[T] {
+        &self.t
+    }
+
+    /// The sample values.
+    pub fn values(&self) -> &[T] {
+        &self.y
+    }
+
+    /// The interpolant at t (any t: the table repeats with its period).
+    pub fn at(&self, t: T) -> T {
+        let n = self.t.len() - 1;
+        let t0 = self.t[0];
+        let x = t - t0;
+        let mut tau = t0 + (x - (x / self.period).floor() * self.period);
+        if tau >= self.t[n] || tau < t0 || tau.is_nan() {
+            tau = t0;
+        }
+        let i = self.t.partition_point(|&x| x <= tau).clamp(1, n) - 1;
+        let (a, b) = (self.t[i], self.t[i + 1]);
+        let h = b - a;
+        let (l, r) = (b - tau, tau - a);
+        let six = T::of(6.0);
+        self.m[i] * l * l * l / (six * h)
+            + self.m[i + 1] * r * r * r / (six * h)
+            + (self.y[i] / h - self.m[i] * h / six) * l
+            + (self.y[i + 1] / h - self.m[i + 1] * h / six) * r
+    }
+
+    /// The mean of the interpolant over one period (exact).
+    pub fn mean(&self) -> T {
+        let n = self.t.len() - 1;
+        let mut integral = T::zero();
+        for i in 0..n {
+            let h = self.t[i + 1] - self.t[i];
+            integral += h * (self.y[i] + self.y[i + 1]) * T::of(0.5)
+                - h * h * h * (self.m[i] + self.m[i + 1]) / T::of(24.0);
+        }
+        integral / self.period
+    }
+}
+
+/// Solves the cyclic tridiagonal system
+/// sub_i x_{i-1} + diag_i x_i + sup_i x_{i+1} = rhs_i (indices mod n) by
+/// the Sherman–Morrison correction of the Thomas algorithm (the spline's
+/// system is strictly diagonally dominant, so no pivoting is needed).
+fn solve_cyclic<T: Real>(sub: &[T], diag: &[T], sup: &[T], rhs: &[T]) -> Vec<T> {
+    let n = diag.len();
+    if n == 1 {
+        return vec![rhs[0] / (diag[0] + sub[0] + sup[0])];
+    }
+    if n == 2 {
+        // [d0, s0 + b0; b1 + s1, d1]
+        let (a, b, c, d) = (diag[0], sup[0] + sub[0], sub[1] + sup[1], diag[1]);
+        let det = a * d - b * c;
+        return vec![
+            (rhs[0] * d - b * rhs[1]) / det,
+            (a * rhs[1] - c * rhs[0]) / det,
+        ];
+    }
+    let thomas = |d: &[T], r: &[T]| -> Vec<T> {
+        let mut c = vec![T::zero(); n];
+        let mut x = vec![T::zero(); n];
+        c[0] = sup[0] / d[0];
+        x[0] = r[0] / d[0];
+        for i in 1..n {
+            let den = d[i] - sub[i] * c[i - 1];
+            c[i] = if i + 1 < n { sup[i] / den } else { T::zero() };
+            x[i] = (r[i] - sub[i] * x[i - 1]) / den;
+        }
+        for i in (0..n - 1).rev() {
+            x[i] = x[i] - c[i] * x[i + 1];
+        }
+        x
+    };
+    // A = B + w v^T with corner entries sub_0 (row 0, col n-1), sup_{n-1}
+    // (row n-1, col 0): w = (γ, 0.., sup_{n-1}), v = (1, 0.., sub_0/γ)
+    let gamma = -diag[0];
+    let mut d = diag.to_vec();
+    d[0] = diag[0] - gamma;
+    d[n - 1] = diag[n - 1] - sup[n - 1] * sub[0] / gamma;
+    let y = thomas(&d, rhs);
+    let mut w = vec![T::zero(); n];
+    w[0] = gamma;
+    w[n - 1] = sup[n - 1];
+    let z = thomas(&d, &w);
+    let vy = y[0] + sub[0] / gamma * y[n - 1];
+    let vz = z[0] + sub[0] / gamma * z[n - 1];
+    let f = vy / (T::one() + vz);
+    y.iter().zip(&z).map(|(&a, &b)| a - f * b).collect()
+}
+
+/// A Fourier series
+/// y(t) = mean + Σ_n (a_n cos(2π n t/T) + b_n sin(2π n t/T)), n = 1, 2, ...
+#[derive(Debug, Clone, PartialEq)]
+pub struct FourierSeries<T> {
+    period: T,
+    mean: T,
+    cos: Vec<T>,
+    sin: Vec<T>,
+}
+
+impl<T: Real> FourierSeries<T> {
+    /// A series of the given period with cosine coefficients `cos` (a_1,
+    /// a_2, ...) and sine coefficients `sin` (b_1, ...; as many).
+    pub fn new(period: T, mean: T, cos: Vec<T>, sin: Vec<T>) -> Result<Self, ParameterError> {
+        if !(period > T::zero() && period.is_finite()) {
+            return Err(ParameterError::new(
+                "period",
+                period.as_f64(),
+                "a positive period",
+            ));
+        }
+        if cos.len() != sin.len() {
+            return Err(ParameterError::new(
+                "sin.len()",
+                sin.len() as f64,
+                "as many sine as cosine coefficients",
+            ));
+        }
+        if let Some(v) = cos
+            .iter()
+            .chain(&sin)
+            .chain([&mean])
+            .find(|v| !v.is_finite())
+        {
+            return Err(ParameterError::new(
+                "coefficient",
+                v.as_f64(),
+                "finite coefficients",
+            ));
+        }
+        Ok(Self {
+            period,
+            mean,
+            cos,
+            sin,
+        })
+    }
+
+    /// The series at t.
+    pub fn at(&self, t: T) -> T {
+        let w = T::of(2.0 * std::f64::consts::PI) * t / self.period;
+        let mut y = self.mean;
+        for (k, (a, b)) in self.cos.iter().zip(&self.sin).enumerate() {
+            let x = w * T::of_usize(k + 1);
+            y += *a * x.cos() + *b * x.sin();
+        }
+        y
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn f(t: f64) -> f64 {
+        1.0 + 0.5 * (2.0 * std::f64::consts::PI * t).sin()
+            - 0.3 * (4.0 * std::f64::consts::PI * t).cos()
+    }
+
+    #[test]
+    fn periodic_spline_converges_at_fourth_order() {
+        let error = |n: usize| {
+            let t: Vec<f64> = (0..=n).map(|i| i as f64 / n as f64).collect();
+            let y: Vec<f64> = t.iter().map(|&t| f(t)).collect();
+            let s = PeriodicSpline::new(&t, &y).unwrap();
+            (0..1000)
+                .map(|k| {
+                    let t = -2.0 + 5.0 * k as f64 / 999.0;
+                    (s.at(t) - f(t)).abs()
+                })
+                .fold(0.0, f64::max)
+        };
+        let (e1, e2) = (error(20), error(40));
+        let order = (e1 / e2).log2();
+        assert!(
+            order > 3.8 && order < 4.3,
+            "order {order}, errors {e1:e} {e2:e}"
+        );
+    }
+
+    #[test]
+    fn periodic_spline_is_c2_across_the_period_end() {
+        // non-uniform samples of a non-symmetric table
+        let t = [0.0, 0.1, 0.35, 0.4, 0.7, 1.0];
+        let y = [1.0, 3.0, -0.5, 0.0, 2.0, 1.0];
+        let s = PeriodicSpline::new(&t, &y).unwrap();
+        // second-order one-sided differences on either side of t = 1 (= 0)
+        let h = 1e-4;
+        let v = |k: f64| s.at(1.0 + k * h);
+        let d_left = (3.0 * v(0.0) - 4.0 * v(-1.0) + v(-2.0)) / (2.0 * h);
+        let d_right = (-3.0 * v(0.0) + 4.0 * v(1.0) - v(2.0)) / (2.0 * h);
+        let dd_left = (2.0 * v(0.0) - 5.0 * v(-1.0) + 4.0 * v(-2.0) - v(-3.0)) / (h * h);
+        let dd_right = (2.0 * v(0.0) - 5.0 * v(1.0) + 4.0 * v(2.0) - v(3.0)) / (h * h);
+        assert!(
+            (d_left - d_right).abs() < 1e-4 * d_left.abs().max(1.0),
+            "{d_left} {d_right}"
+        );
+        assert!(
+            (dd_left - dd_right).abs() < 1e-3 * dd_left.abs().max(1.0),
+            "{dd_left} {dd_right}"
+        );
+        for (&ti, &yi) in t.iter().zip(&y) {
+            assert!((s.at(ti) - yi).abs() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn mean_is_the_integral_of_the_interpolant() {
+        let t = [0.0, 0.2, 0.5, 0.9, 1.3];
+        let y = [0.0, -1.0, 2.0, 4.0, 0.0];
+        let s = PeriodicSpline::new(&t, &y).unwrap();
+        let n = 200_000;
+        let dt = s.period() / n as f64;
+        let trapezoid: f64 = (0..n).map(|k| s.at(k as f64 * dt)).sum::<f64>() * dt / s.period();
+        assert!((s.mean() - trapezoid).abs() < 1e-9);
+    }
+
+    #[test]
+    fn open_tables_and_bad_tables() {
+        let s = PeriodicSpline::<f64>::with_period(&[0.0, 0.5], &[1.0, 3.0], 1.0).unwrap();
+        assert!((s.at(1.5) - 3.0).abs() < 1e-14);
+        assert!(PeriodicSpline::new(&[0.0, 0.5, 1.0], &[1.0, 2.0, 1.5]).is_err());
+        assert!(PeriodicSpline::new(&[0.0, 0.5, 0.5, 1.0], &[1.0, 2.0, 2.0, 1.0]).is_err());
+        assert!(PeriodicSpline::with_period(&[0.0, 0.5], &[1.0, 3.0], 0.4).is_err());
+    }
+}

@@ -1,0 +1,16 @@
+//! The physics layer: blood, vessel geometry, wall (tube) laws,
+//! velocity-profile closures, the vessel that joins them, the classical and
+//! extended models with their fluxes, sources and wave speeds, and the
+//! models' characteristics.
+//!
+//! May import: the scalar, [`crate::error`] and the numerics' balance-law
+//! interface ([`crate::numerics::law`]) that the models implement, and
+//! [`crate::numerics::ends::Side`].
+
+pub mod characteristics;
+pub mod closure;
+pub mod fluid;
+pub mod geometry;
+pub mod model;
+pub mod vessel;
+pub mod wall;

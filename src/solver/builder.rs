@@ -1,0 +1,376 @@
+//! The builder: mesh, DG space, numerical flux, source discretisation,
+//! time stepper, end conditions and initial state around a [`Model`].
+
+use std::sync::Arc;
+
+use crate::Real;
+use crate::error::{Error, ParameterError, check};
+use crate::numerics::basis::MAX_DEGREE;
+use crate::numerics::dg::DgOperator;
+use crate::numerics::ends::EndCondition;
+use crate::numerics::flux::{LocalLaxFriedrichs, NumericalFlux};
+use crate::numerics::law::State;
+use crate::numerics::mesh::Mesh;
+use crate::numerics::semidiscretization::DgSemidiscretization;
+use crate::numerics::source::{Pointwise, SourceDiscretization};
+use crate::numerics::time::{SemiDiscretization, ShuOsherTableau, SspRk3, TimeLoop, TimeStep};
+use crate::physics::model::Model;
+use crate::solver::Solver;
+
+#[cfg(doc)]
+use crate::boundary::BoundaryCondition;
+
+/// A boxed end condition, as the solver holds it.
+pub type End<T, M> = Box<dyn EndCondition<T, M>>;
+
+/// Initial state of a run.
+#[derive(Clone)]
+pub enum InitialCondition<T> {
+    /// A = A0(z), Q = 0 (the paper's initial state).
+    Rest,
+    /// A = A0(z), Q = the given constant.
+    UniformFlow(T),
+    /// Any state u0(z), L2-projected onto the DG space.
+    Function(Arc<dyn Fn(T) -> State<T> + Send + Sync>),
+}
+
+impl<T: core::fmt::Debug> core::fmt::Debug for InitialCondition<T> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Rest => write!(f, "Rest"),
+            Self::UniformFlow(q) => write!(f, "UniformFlow({q:?})"),
+            Self::Function(_) => write!(f, "Function(..)"),
+        }
+    }
+}
+
+/// Default CFL number (stable for SSP-RK3 with every supported degree).
+pub const DEFAULT_CFL: f64 = 0.5;
+
+/// The default number of Gauss points per element for degree k:
+/// n_q = max(k + 2, ⌈3k/2⌉).
+///
+/// The rule is exact for polynomials of degree 2 n_q - 1 ≥ 3k - 1, the
+/// degree of a quadratic flux times the derivative of a test function
+/// (Q^2/A and the tube law's A^(3/2) are close to quadratic over an element),
+/// and integrates the mass matrix and the source against P^k exactly for
+/// polynomial data. In the manufactured-solution test
+/// (`default_quadrature_matches_over_integration` in tests/manufactured.rs)
+/// its errors agree with those of 2k + 3 points to 5e-5 relative for
+/// k = 1..3 and 1.3e-3 for k = 4, and a step takes about 30 % less time
+/// (docs/performance.md). The paper's code used 12 points for P1.
+///
+/// ```
+/// use bloodflow1d::solver::builder::default_quadrature_points;
+/// assert_eq!(default_quadrature_points(1), 3);
+/// assert_eq!(default_quadrature_points(2), 4);
+/// assert_eq!(default_quadrature_points(5), 8);
+/// ```
+pub fn default_quadrature_points(degree: usize) -> usize {
+    (degree + 2).max((3 * degree).div_ceil(2))
+}
+
+/// Builder for a [`Solver`].
+///
+/// ```
+/// use bloodflow1d::prelude::*;
+/// let vessel = Vessel::new(
+///     PaperStenosis::new(6.0_f64, 0.18, 0.5)?,
+///     SqrtAreaWall::thin_shell(0.06, 5.02e6, 0.5, 0.18, 0.0)?,
+///     PowerLawProfile::from_gamma(9.0)?,
+///     Fluid::new(1.055, 0.04)?,
+/// )?;
+/// let mut solver = SolverBuilder::new(ExtendedModel::new(vessel))
+///     .elements(60)
+///     .degree(2)
+///     .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
+///     .outlet(BoundaryCondition::pressure(0.0))
+///     .build()?;
+/// solver.advance_to(1e-3)?;
+/// let s = solver.evaluate(3.0)?;
+/// assert!(s.area > 0.0 && s.flow.is_finite());
+/// # Ok::<(), bloodflow1d::Error>(())
+/// ```
+pub struct SolverBuilder<T: Real, M, F = LocalLaxFriedrichs, S = Pointwise> {
+    model: M,
+    flux: F,
+    source: S,
+    elements: Option<usize>,
+    nodes: Option<Vec<T>>,
+    degree: usize,
+    quadrature_points: Option<usize>,
+    time_step: TimeStep<T>,
+    tableau: ShuOsherTableau<T>,
+    inlet: Option<End<T, M>>,
+    outlet: Option<End<T, M>>,
+    initial: InitialCondition<T>,
+}
+
+impl<T: Real, M: Model<T>> SolverBuilder<T, M> {
+    /// Starts from a model with the defaults: P2, 100 uniform elements,
+    /// local Lax–Friedrichs flux, pointwise sources, SSP-RK3, CFL 0.5,
+    /// initial state at rest.
+    pub fn new(model: M) -> Self {
+        Self {
+            model,
+            flux: LocalLaxFriedrichs,
+            source: Pointwise,
+            elements: None,
+            nodes: None,
+            degree: 2,
+            quadrature_points: None,
+            time_step: TimeStep::Cfl(T::of(DEFAULT_CFL)),
+            tableau: SspRk3.into(),
+            inlet: None,
+            outlet: None,
+            initial: InitialCondition::Rest,
+        }
+    }
+}
+
+impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>>
+    SolverBuilder<T, M, F, S>
+{
+    /// Number of uniform elements N >= 1 (default 100).
+    pub fn elements(mut self, n: usize) -> Self {
+        self.elements = Some(n);
+        self.nodes = None;
+        self
+    }
+
+    /// Explicit element nodes 0 = z_0 < ... < z_N = L.
+    pub fn nodes(mut self, nodes: Vec<T>) -> Self {
+        self.nodes = Some(nodes);
+        self.elements = None;
+        self
+    }
+
+    /// Polynomial degree k in 0..=6 (default 2).
+    pub fn degree(mut self, k: usize) -> Self {
+        self.degree = k;
+        self
+    }
+
+    /// Gauss points per element (default [`default_quadrature_points`]:
+    /// max(k + 2, ⌈3k/2⌉), exact for polynomials of degree 2 n_q - 1).
+    pub fn quadrature_points(mut self, n: usize) -> Self {
+        self.quadrature_points = Some(n);
+        self
+    }
+
+    /// CFL number in (0, 1] (default 0.5).
+    pub fn cfl(mut self, cfl: T) -> Self {
+        self.time_step = TimeStep::Cfl(cfl);
+        self
+    }
+
+    /// A fixed time step dt > 0 instead of the CFL condition.
+    pub fn fixed_time_step(mut self, dt: T) -> Self {
+        self.time_step = TimeStep::Fixed(dt);
+        self
+    }
+
+    /// The time integrator (default [`SspRk3`]).
+    pub fn time_stepper(mut self, tableau: impl Into<ShuOsherTableau<T>>) -> Self {
+        self.tableau = tableau.into();
+        self
+    }
+
+    /// Condition at z = 0: a [`BoundaryCondition`], an outlet model of
+    /// [`crate::boundary`] or any [`EndCondition`].
+    pub fn inlet(mut self, end: impl EndCondition<T, M> + 'static) -> Self {
+        self.inlet = Some(Box::new(end));
+        self
+    }
+
+    /// Condition at z = L (see [`SolverBuilder::inlet`]).
+    pub fn outlet(mut self, end: impl EndCondition<T, M> + 'static) -> Self {
+        self.outlet = Some(Box::new(end));
+        self
+    }
+
+    /// Initial state (default [`InitialCondition::Rest`]).
+    pub fn initial_condition(mut self, ic: InitialCondition<T>) -> Self {
+        self.initial = ic;
+        self
+    }
+
+    /// Initial state u0(z).
+    pub fn initial_state(self, f: impl Fn(T) -> State<T> + Send + Sync + 'static) -> Self {
+        self.initial_condition(InitialCondition::Function(Arc::new(f)))
+    }
+
+    /// Replaces the numerical flux.
+    pub fn numerical_flux<G: NumericalFlux<T>>(self, flux: G) -> SolverBuilder<T, M, G, S> {
+        SolverBuilder {
+            model: self.model,
+            flux,
+            source: self.source,
+            elements: self.elements,
+            nodes: self.nodes,
+            degree: self.degree,
+            quadrature_points: self.quadrature_points,
+            time_step: self.time_step,
+            tableau: self.tableau,
+            inlet: self.inlet,
+            outlet: self.outlet,
+            initial: self.initial,
+        }
+    }
+
+    /// Replaces the source discretisation.
+    pub fn source_discretization<R: SourceDiscretization<T, M>>(
+        self,
+        source: R,
+    ) -> SolverBuilder<T, M, F, R> {
+        SolverBuilder {
+            model: self.model,
+            flux: self.flux,
+            source,
+            elements: self.elements,
+            nodes: self.nodes,
+            degree: self.degree,
+            quadrature_points: self.quadrature_points,
+            time_step: self.time_step,
+            tableau: self.tableau,
+            inlet: self.inlet,
+            outlet: self.outlet,
+            initial: self.initial,
+        }
+    }
+
+    /// Validates everything and assembles the solver.
+    pub fn build(self) -> Result<Solver<T, M, F, S>, Error> {
+        let length = self.model.length();
+        let mesh = match (self.nodes, self.elements) {
+            (Some(nodes), _) => {
+                let mesh = Mesh::from_nodes(nodes)?;
+                let end = mesh.length();
+                if (end - length).abs() > T::resolvable(1e-12) * length {
+                    return Err(ParameterError::new(
+                        "nodes[N]",
+                        end.as_f64(),
+                        "the vessel length (meshes end at z = L)",
+                    )
+                    .into());
+                }
+                mesh
+            }
+            (None, n) => Mesh::uniform(length, n.unwrap_or(100))?,
+        };
+        if self.degree > MAX_DEGREE {
+            return Err(ParameterError::new(
+                "degree",
+                self.degree as f64,
+                "a polynomial degree in 0..=6",
+            )
+            .into());
+        }
+        let nq = self
+            .quadrature_points
+            .unwrap_or_else(|| default_quadrature_points(self.degree));
+        if nq < self.degree + 1 || nq > 64 {
+            return Err(ParameterError::new(
+                "quadrature_points",
+                nq as f64,
+                "between k + 1 and 64 Gauss points",
+            )
+            .into());
+        }
+        match self.time_step {
+            TimeStep::Cfl(c) => {
+                check("cfl", c, "a CFL number in (0, 1]", |c| {
+                    c > T::zero() && c <= T::one()
+                })?;
+            }
+            TimeStep::Fixed(dt) => {
+                check("time_step", dt, "a positive time step", |d| d > T::zero())?;
+            }
+        }
+        let inlet = self
+            .inlet
+            .ok_or_else(|| Error::Configuration("no inlet boundary condition given".into()))?;
+        let outlet = self
+            .outlet
+            .ok_or_else(|| Error::Configuration("no outlet boundary condition given".into()))?;
+        inlet.validate("inlet")?;
+        outlet.validate("outlet")?;
+        let operator = DgOperator::new(self.model, self.flux, self.source, mesh, self.degree, nq);
+        // Geometry and coefficients must be valid wherever they are used.
+        for (z, p) in operator
+            .quadrature_z()
+            .iter()
+            .zip(operator.quadrature_points())
+        {
+            let r = operator.law().reference_radius(p);
+            let a0 = operator.law().reference_area(p);
+            if !(r > T::zero() && r.is_finite() && a0 > T::zero() && a0.is_finite()) {
+                return Err(Error::InvalidGeometry {
+                    z: z.as_f64(),
+                    radius: r.as_f64(),
+                });
+            }
+        }
+        let mut system = DgSemidiscretization::new(operator, inlet, outlet)?;
+        let len = system.len();
+        let mut u = vec![T::zero(); len];
+        project_initial(system.operator(), &self.initial, &mut u)?;
+        system.initialize_ends(T::zero(), &mut u)?;
+        Ok(Solver {
+            clock: TimeLoop::new(self.tableau, len, self.time_step),
+            previous: vec![T::zero(); len],
+            u,
+            hook: None,
+            probes: Vec::new(),
+            system,
+        })
+    }
+}
+
+/// The L2 projection of the initial condition onto the DG space, into the
+/// coefficients of `u`.
+pub(crate) fn project_initial<T, M, F, S>(
+    op: &DgOperator<T, M, F, S>,
+    ic: &InitialCondition<T>,
+    u: &mut [T],
+) -> Result<(), Error>
+where
+    T: Real,
+    M: Model<T>,
+    F: NumericalFlux<T>,
+    S: SourceDiscretization<T, M>,
+{
+    let e_ref = op.reference_element();
+    let (m, nq) = (e_ref.modes(), e_ref.points());
+    let ne = op.mesh().elements();
+    u[..op.coefficients()]
+        .iter_mut()
+        .for_each(|x| *x = T::zero());
+    for e in 0..ne {
+        for q in 0..nq {
+            let z = op.quadrature_z()[e * nq + q];
+            let p = &op.quadrature_points()[e * nq + q];
+            let a0 = op.law().reference_area(p);
+            let v = match ic {
+                InitialCondition::Rest => State::new(a0, T::zero()),
+                InitialCondition::UniformFlow(qq) => State::new(a0, *qq),
+                InitialCondition::Function(f) => f(z),
+            };
+            if !op.law().is_admissible(&v, p) {
+                return Err(Error::NonPhysicalState {
+                    t: 0.0,
+                    z: z.as_f64(),
+                    area: v[0].as_f64(),
+                    flow: v[1].as_f64(),
+                });
+            }
+            for j in 0..m {
+                // c_j = (2j+1)/2 ∫ u φ_j dξ
+                let w = e_ref.w_phi[q * m + j] * T::of_usize(2 * j + 1) * T::of(0.5);
+                u[(e * m + j) * 2] += v[0] * w;
+                u[(e * m + j) * 2 + 1] += v[1] * w;
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,101 @@
+//! Probes: time series of p, Q, A and U at chosen positions, recorded
+//! while a solver steps and written as CSV.
+
+use crate::Real;
+use crate::error::Error;
+
+/// A quantity of the solution at a point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// Pressure p.
+    Pressure,
+    /// Flow rate Q.
+    Flow,
+    /// Area A.
+    Area,
+    /// Mean velocity U = Q/A.
+    Velocity,
+}
+
+/// Where and how often to record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Probe<T> {
+    /// A name for output (`"inlet"`, `"z=0.05"`, ...).
+    pub name: String,
+    /// Position in [0, L].
+    pub z: T,
+    /// Record after every `every`-th step (1: every step).
+    pub every: usize,
+}
+
+/// The time series recorded by one probe.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeSeries<T> {
+    /// The probe.
+    pub probe: Probe<T>,
+    /// Times.
+    pub t: Vec<T>,
+    /// Pressure.
+    pub pressure: Vec<T>,
+    /// Flow rate.
+    pub flow: Vec<T>,
+    /// Area.
+    pub area: Vec<T>,
+    /// Mean velocity.
+    pub velocity: Vec<T>,
+}
+
+impl<T: Real> TimeSeries<T> {
+    pub(crate) fn new(probe: Probe<T>) -> Self {
+        Self {
+            probe,
+            t: Vec::new(),
+            pressure: Vec::new(),
+            flow: Vec::new(),
+            area: Vec::new(),
+            velocity: Vec::new(),
+        }
+    }
+
+    pub(crate) fn push(&mut self, t: T, s: &crate::solver::Sample<T>) {
+        self.t.push(t);
+        self.pressure.push(s.pressure);
+        self.flow.push(s.flow);
+        self.area.push(s.area);
+        self.velocity.push(s.velocity);
+    }
+
+    /// Forgets what was recorded.
+    pub fn clear(&mut self) {
+        self.t.clear();
+        self.pressure.clear();
+        self.flow.clear();
+        self.area.clear();
+        self.velocity.clear();
+    }
+
+    /// The recorded values of one quantity.
+    pub fn values(&self, q: Quantity) -> &[T] {
+        match q {
+            Quantity::Pressure => &self.pressure,
+            Quantity::Flow => &self.flow,
+            Quantity::Area => &self.area,
+            Quantity::Velocity => &self.velocity,
+        }
+    }
+
+    /// Writes the series as CSV with header `t,p,Q,A,U`.
+    pub fn write_csv(&self, path: impl AsRef<std::path::Path>) -> Result<(), Error> {
+        crate::io::csv::write_columns(
+            path,
+            &["t", "p", "Q", "A", "U"],
+            &[
+                &self.t,
+                &self.pressure,
+                &self.flow,
+                &self.area,
+                &self.velocity,
+            ],
+        )
+    }
+}

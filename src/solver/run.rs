@@ -1,0 +1,364 @@
+//! The run loop: steps, runs to a time, to a steady state and to a
+//! periodic state, with observers and probes.
+
+use std::time::Instant;
+
+use crate::Real;
+use crate::error::{Error, ParameterError, check};
+use crate::numerics::ends::Side;
+use crate::numerics::flux::NumericalFlux;
+use crate::numerics::newton::SteadyProblem;
+use crate::numerics::source::SourceDiscretization;
+use crate::numerics::time::{NoHook, StageHook};
+use crate::physics::model::Model;
+use crate::solver::Solver;
+use crate::solver::observer::{Observer, Progress, StopReason};
+use crate::solver::probe::{Probe, TimeSeries};
+use crate::solver::report::{PeriodicCriterion, RunReport, SteadyCriterion};
+
+impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>> Solver<T, M, F, S> {
+    /// Installs a stage hook (e.g. a limiter), run after every RK stage.
+    pub fn set_stage_hook(&mut self, hook: Box<dyn StageHook<T> + Send>) {
+        self.hook = Some(hook);
+    }
+
+    /// Adds a probe at z in [0, L], recording after every `every`-th step
+    /// (`every` >= 1); returns its index in [`Solver::probes`].
+    pub fn add_probe(
+        &mut self,
+        name: impl Into<String>,
+        z: T,
+        every: usize,
+    ) -> Result<usize, Error> {
+        let l = self.model().length();
+        check("z", z, "a probe position in [0, L]", |z| {
+            z >= T::zero() && z <= l
+        })?;
+        if every == 0 {
+            return Err(ParameterError::new(
+                "every",
+                0.0,
+                "a recording interval of at least 1 step",
+            )
+            .into());
+        }
+        let mut series = TimeSeries::new(Probe {
+            name: name.into(),
+            z,
+            every,
+        });
+        series.push(self.time(), &self.evaluate(z)?);
+        self.probes.push(series);
+        Ok(self.probes.len() - 1)
+    }
+
+    /// Probes at the inlet, the middle and the outlet (named `inlet`,
+    /// `mid`, `outlet`), recording every `every` steps.
+    pub fn add_standard_probes(&mut self, every: usize) -> Result<(), Error> {
+        let l = self.model().length();
+        self.add_probe("inlet", T::zero(), every)?;
+        self.add_probe("mid", l * T::of(0.5), every)?;
+        self.add_probe("outlet", l, every)?;
+        Ok(())
+    }
+
+    /// The probes' time series.
+    pub fn probes(&self) -> &[TimeSeries<T>] {
+        &self.probes
+    }
+
+    /// Forgets what the probes recorded (they keep recording).
+    pub fn clear_probes(&mut self) {
+        self.probes.iter_mut().for_each(TimeSeries::clear);
+    }
+
+    fn record(&mut self) -> Result<(), Error> {
+        let steps = self.steps();
+        for k in 0..self.probes.len() {
+            let p = &self.probes[k].probe;
+            if steps.is_multiple_of(p.every) {
+                let s = self.evaluate(p.z)?;
+                let t = self.time();
+                self.probes[k].push(t, &s);
+            }
+        }
+        Ok(())
+    }
+
+    fn step_limited(&mut self, max_dt: Option<T>) -> Result<T, Error> {
+        let mut nohook = NoHook;
+        let hook: &mut dyn StageHook<T> = match self.hook.as_mut() {
+            Some(h) => h.as_mut(),
+            None => &mut nohook,
+        };
+        let dt = self
+            .clock
+            .step(&mut self.system, &mut self.u, max_dt, hook)?;
+        if !self.probes.is_empty() {
+            self.record()?;
+        }
+        Ok(dt)
+    }
+
+    fn progress(&self, dt: T, start: Instant) -> Progress<'_, T> {
+        Progress {
+            t: self.time(),
+            steps: self.steps(),
+            dt,
+            residual: None,
+            cycle: None,
+            wall: start.elapsed(),
+            state: &self.u,
+            probes: &self.probes,
+        }
+    }
+
+    /// One time step; returns dt.
+    pub fn step(&mut self) -> Result<T, Error> {
+        self.step_limited(None)
+    }
+
+    /// Advances to exactly `t_end` (the last step is shortened); `t_end`
+    /// earlier than now is an error.
+    pub fn advance_to(&mut self, t_end: T) -> Result<RunReport<T>, Error> {
+        self.advance_to_with(t_end, &mut ())
+    }
+
+    /// [`Solver::advance_to`] with an observer.
+    pub fn advance_to_with(
+        &mut self,
+        t_end: T,
+        observer: &mut impl Observer<T>,
+    ) -> Result<RunReport<T>, Error> {
+        let now = self.time();
+        let tiny = T::resolvable(1e-12) * t_end.abs().max(T::one());
+        check(
+            "t_end",
+            t_end,
+            "a finite end time not earlier than the current time",
+            |t| t >= now - tiny,
+        )?;
+        let start = Instant::now();
+        let steps0 = self.steps();
+        let mut stop = StopReason::Reached;
+        while t_end - self.time() > tiny {
+            let dt = self.step_limited(Some(t_end - self.time()))?;
+            if !observer.observe(&self.progress(dt, start)) {
+                stop = StopReason::Observer;
+                break;
+            }
+        }
+        Ok(RunReport::new(
+            self.time(),
+            self.steps() - steps0,
+            start.elapsed(),
+            stop,
+        ))
+    }
+
+    /// Takes `n` steps.
+    pub fn advance_steps(&mut self, n: usize) -> Result<RunReport<T>, Error> {
+        let start = Instant::now();
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(RunReport::new(
+            self.time(),
+            n,
+            start.elapsed(),
+            StopReason::Reached,
+        ))
+    }
+
+    /// Marches until the relative change per unit time falls below the
+    /// tolerance (see [`RunReport::residual`]).
+    pub fn run_to_steady(&mut self, criterion: SteadyCriterion<T>) -> Result<RunReport<T>, Error> {
+        self.run_to_steady_with(criterion, &mut ())
+    }
+
+    /// [`Solver::run_to_steady`] with an observer.
+    pub fn run_to_steady_with(
+        &mut self,
+        criterion: SteadyCriterion<T>,
+        observer: &mut impl Observer<T>,
+    ) -> Result<RunReport<T>, Error> {
+        check(
+            "tolerance",
+            criterion.tolerance,
+            "a positive tolerance",
+            |x| x > T::zero(),
+        )?;
+        check("max_time", criterion.max_time, "a finite time", |_| true)?;
+        let start = Instant::now();
+        let steps0 = self.steps();
+        let n = self.system.steady_len();
+        let mut residual = T::infinity();
+        while self.time() < criterion.max_time {
+            self.previous[..n].copy_from_slice(&self.u[..n]);
+            let dt = self.step()?;
+            let (now, before) = (&self.u, &self.previous);
+            let speed = self.clock.last_speed();
+            residual = T::of(
+                self.system
+                    .residual_norm(now, speed, &|i| (now[i] - before[i]) / dt),
+            );
+            let mut report = RunReport::new(
+                self.time(),
+                self.steps() - steps0,
+                start.elapsed(),
+                StopReason::Reached,
+            );
+            report.residual = Some(residual);
+            if residual < criterion.tolerance {
+                return Ok(report);
+            }
+            let mut p = self.progress(dt, start);
+            p.residual = Some(residual);
+            if !observer.observe(&p) {
+                report.stop = StopReason::Observer;
+                return Ok(report);
+            }
+        }
+        Err(Error::SteadyStateNotReached {
+            t: self.time().as_f64(),
+            steps: self.steps() - steps0,
+            residual: residual.as_f64(),
+            tolerance: criterion.tolerance.as_f64(),
+        })
+    }
+
+    /// Runs cardiac cycles until the RMS change of pressure between
+    /// consecutive cycles, sampled at `samples_per_cycle` instants of each
+    /// cycle, is below the tolerance at every probe (if no probe was added,
+    /// the inlet, middle and outlet are probed: see
+    /// [`Solver::add_standard_probes`]). Cycles start at the current time.
+    /// The report gives the cycles run and the final change; the probes hold
+    /// the last cycle.
+    ///
+    /// ```
+    /// use bloodflow1d::prelude::*;
+    /// let vessel = Vessel::new(Uniform::new(10.0, 0.5)?, SqrtAreaWall::new(2.0e6, 0.0)?,
+    ///     PowerLawProfile::poiseuille(), Fluid::new(1.06, 0.035)?)?;
+    /// let inflow = FourierSeries::new(0.8, 5.0, vec![3.0], vec![2.0])?;
+    /// let mut solver = SolverBuilder::new(ClassicalModel::new(vessel))
+    ///     .elements(10)
+    ///     .inlet(BoundaryCondition::flow(inflow))
+    ///     .outlet(ThreeElementWindkessel::new(100.0, 2000.0, 2.0e-4, 0.0)?)
+    ///     .build()?;
+    /// let report = solver.run_periodic(PeriodicCriterion::cgs())?;
+    /// assert!(report.periodic_change.unwrap() < 1333.22);
+    /// # Ok::<(), bloodflow1d::Error>(())
+    /// ```
+    pub fn run_periodic(&mut self, criterion: PeriodicCriterion<T>) -> Result<RunReport<T>, Error> {
+        self.run_periodic_with(criterion, &mut ())
+    }
+
+    /// [`Solver::run_periodic`] with an observer.
+    pub fn run_periodic_with(
+        &mut self,
+        criterion: PeriodicCriterion<T>,
+        observer: &mut impl Observer<T>,
+    ) -> Result<RunReport<T>, Error> {
+        let period = match criterion.period {
+            Some(p) => p,
+            None => self.system.end(Side::Left).period().ok_or_else(|| {
+                Error::Configuration(
+                    "run_periodic: the inlet prescribes no periodic waveform; give \
+                     PeriodicCriterion::period"
+                        .into(),
+                )
+            })?,
+        };
+        check("period", period, "a positive cycle length", |p| {
+            p > T::zero()
+        })?;
+        check(
+            "tolerance",
+            criterion.tolerance,
+            "a positive pressure tolerance",
+            |x| x > T::zero(),
+        )?;
+        if criterion.samples_per_cycle < 2 || criterion.max_cycles < 2 {
+            return Err(ParameterError::new(
+                "samples_per_cycle/max_cycles",
+                criterion.samples_per_cycle.min(criterion.max_cycles) as f64,
+                "at least 2 samples per cycle and 2 cycles",
+            )
+            .into());
+        }
+        if self.probes.is_empty() {
+            self.add_standard_probes(1)?;
+        }
+        let start = Instant::now();
+        let steps0 = self.steps();
+        let ns = criterion.samples_per_cycle;
+        let np = self.probes.len();
+        let mut previous: Option<Vec<T>> = None;
+        let mut samples = vec![T::zero(); ns * np];
+        let mut change = T::infinity();
+        let t0 = self.time();
+        for cycle in 1..=criterion.max_cycles {
+            self.clear_probes();
+            let c0 = t0 + period * T::of_usize(cycle - 1);
+            for k in 0..ns {
+                let tk = c0 + period * T::of_usize(k + 1) / T::of_usize(ns);
+                let r = self.advance_to_with(tk, observer)?;
+                if r.stop == StopReason::Observer {
+                    let mut report = RunReport::new(
+                        self.time(),
+                        self.steps() - steps0,
+                        start.elapsed(),
+                        StopReason::Observer,
+                    );
+                    report.cycles = Some(cycle - 1);
+                    report.periodic_change = Some(change);
+                    return Ok(report);
+                }
+                for (j, probe) in self.probes.iter().enumerate() {
+                    samples[j * ns + k] = self.evaluate(probe.probe.z)?.pressure;
+                }
+            }
+            if let Some(prev) = &previous {
+                change = T::zero();
+                for j in 0..np {
+                    let mut sum = T::zero();
+                    for k in 0..ns {
+                        let d = samples[j * ns + k] - prev[j * ns + k];
+                        sum += d * d;
+                    }
+                    change = change.max((sum / T::of_usize(ns)).sqrt());
+                }
+                let mut p = self.progress(self.clock.last_time_step(), start);
+                p.cycle = Some((cycle, change));
+                if change < criterion.tolerance {
+                    let mut report = RunReport::new(
+                        self.time(),
+                        self.steps() - steps0,
+                        start.elapsed(),
+                        StopReason::Reached,
+                    );
+                    report.cycles = Some(cycle);
+                    report.periodic_change = Some(change);
+                    return Ok(report);
+                }
+                if !observer.observe(&p) {
+                    let mut report = RunReport::new(
+                        self.time(),
+                        self.steps() - steps0,
+                        start.elapsed(),
+                        StopReason::Observer,
+                    );
+                    report.cycles = Some(cycle);
+                    report.periodic_change = Some(change);
+                    return Ok(report);
+                }
+            }
+            previous = Some(samples.clone());
+        }
+        Err(Error::PeriodicStateNotReached {
+            cycles: criterion.max_cycles,
+            change: change.as_f64(),
+            tolerance: criterion.tolerance.as_f64(),
+        })
+    }
+}

@@ -1,0 +1,28 @@
+//! The Newton steady solver applied to a [`Solver`].
+
+use crate::Real;
+use crate::error::Error;
+use crate::numerics::flux::NumericalFlux;
+use crate::numerics::newton::{NewtonReport, SteadySolver};
+use crate::numerics::source::SourceDiscretization;
+use crate::physics::model::Model;
+use crate::solver::Solver;
+
+impl SteadySolver {
+    /// Drives `solver` to its steady state in place (its DG coefficients
+    /// and the ends' state unknowns, a Windkessel's capacitor pressure
+    /// say). On failure the solver keeps the best state reached (the
+    /// smallest residual) and the error carries the residual history. Any
+    /// source discretisation that provides its Jacobian
+    /// ([`SourceDiscretization::source_jacobian`]) is accepted.
+    pub fn solve<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>>(
+        &self,
+        solver: &mut Solver<T, M, F, S>,
+    ) -> Result<NewtonReport, Error> {
+        let t = solver.time();
+        let mut u = solver.u.clone();
+        let result = self.solve_problem(&mut solver.system, t, &mut u);
+        solver.u.copy_from_slice(&u);
+        result
+    }
+}
