@@ -195,9 +195,10 @@ fn an_outlet_can_be_replaced_between_runs() {
     s.set_outlet(ThreeElementWindkessel::new(100.0, 2000.0, 2.0e-4, 0.0).unwrap())
         .unwrap();
     let pc = s.auxiliary(Side::Right, "capacitor_pressure").unwrap();
-    // it starts in balance with the vessel: p_C = p_end - R1 Q_end
-    let end = s.end_sample(Side::Right).unwrap();
-    assert!((end.pressure - 100.0 * end.flow - pc).abs() < 1e-6 * pc.abs().max(1.0));
+    // it starts in balance with the vessel: p_C = p - R1 Q of the interior
+    // trace at the outlet (independent of the state it then imposes)
+    let trace = s.evaluate(10.0).unwrap();
+    assert!((trace.pressure - 100.0 * trace.flow - pc).abs() < 1e-9 * pc.abs());
     s.advance_to(0.15).unwrap();
     assert!(s.advance_to(0.1).is_err(), "advancing backwards must fail");
 }

@@ -216,7 +216,7 @@ fn newton_reports_non_convergence_and_keeps_the_best_state() {
     let u = s.state_vector().to_vec();
     let speed = s.system_mut().rhs(0.0, &u, &mut r).unwrap();
     let n = s.degrees_of_freedom();
-    let kept = bloodflow1d::numerics::newton::steady_residual(&u[..n], speed, |i| r[i]);
+    let kept = bloodflow1d::numerics::newton::steady_residual(&u[..n], speed, &r[..n]);
     assert!((kept - best).abs() <= 1e-12 * best, "{kept} vs {best}");
     assert!(SteadySolver::with_tolerance(-1.0).is_err());
     let bad = SteadySolver {

@@ -270,11 +270,10 @@ impl<T: Real, M: Model<T>> EndCondition<T, M> for BoundaryCondition<T> {
         }
     }
 
-    fn initialize(&mut self, model: &M, end: &EndContext<'_, T, M::Point>, _aux: &mut [T]) {
+    fn initialize(&mut self, _model: &M, end: &EndContext<'_, T, M::Point>, _aux: &mut [T]) {
         match self {
             Self::NonReflecting => *self = Self::NonReflectingAbout(end.interior),
             Self::Reflection { reference, .. } if reference.is_none() => {
-                let _ = model;
                 *reference = Some(end.interior);
             }
             _ => {}

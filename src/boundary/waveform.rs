@@ -11,6 +11,7 @@ use std::sync::Arc;
 
 use crate::Real;
 use crate::error::{Error, ParameterError};
+use crate::numerics::spline::CubicSpline;
 
 /// A prescribed function of time.
 ///
@@ -83,7 +84,12 @@ impl<T: core::fmt::Debug> core::fmt::Debug for Waveform<T> {
             Self::Constant(c) => write!(f, "Constant({c:?})"),
             Self::Function(_) => write!(f, "Function(..)"),
             Self::Periodic(s) => {
-                write!(f, "Periodic({} samples, period {:?})", s.t.len(), s.period)
+                write!(
+                    f,
+                    "Periodic({} samples, period {:?})",
+                    s.spline.knots().len(),
+                    s.period
+                )
             }
             Self::Fourier(s) => write!(
                 f,
@@ -135,12 +141,8 @@ impl<T> From<FourierSeries<T>> for Waveform<T> {
 /// [`PeriodicSpline::with_period`] for an open table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PeriodicSpline<T> {
-    /// Sample times t_0 < ... < t_n (t_n = t_0 + period).
-    t: Vec<T>,
-    /// Samples, y_n = y_0.
-    y: Vec<T>,
-    /// Second derivatives at the samples, m_n = m_0.
-    m: Vec<T>,
+    /// The closed table's spline (its last knot one period after the first).
+    spline: CubicSpline<T>,
     period: T,
 }
 
@@ -149,13 +151,7 @@ impl<T: Real> PeriodicSpline<T> {
     /// last value equal to the first within 1e-9 of the largest |value|
     /// (the period is t_n - t_0).
     pub fn new(t: &[T], y: &[T]) -> Result<Self, ParameterError> {
-        if t.len() != y.len() || t.len() < 3 {
-            return Err(ParameterError::new(
-                "t.len()",
-                t.len() as f64,
-                "at least 3 samples, as many times as values",
-            ));
-        }
+        CubicSpline::check_samples(t, y, ("t", "y"), 3)?;
         let n = y.len() - 1;
         let size = y.iter().fold(T::zero(), |m, v| m.max(v.abs()));
         if (y[n] - y[0]).abs() > T::resolvable(1e-9) * size {
@@ -166,21 +162,13 @@ impl<T: Real> PeriodicSpline<T> {
                  period later; use PeriodicSpline::with_period for an open table)",
             ));
         }
-        let mut y = y.to_vec();
-        y[n] = y[0];
-        Self::build(t.to_vec(), y)
+        Ok(Self::build(t.to_vec(), y.to_vec()))
     }
 
     /// An open table: samples at `t` (strictly increasing, at least 2) of
     /// a function of the given period (> t_last - t_first).
     pub fn with_period(t: &[T], y: &[T], period: T) -> Result<Self, ParameterError> {
-        if t.len() != y.len() || t.len() < 2 {
-            return Err(ParameterError::new(
-                "t.len()",
-                t.len() as f64,
-                "at least 2 samples, as many times as values",
-            ));
-        }
+        CubicSpline::check_samples(t, y, ("t", "y"), 2)?;
         let span = t[t.len() - 1] - t[0];
         if !(period > span && period.is_finite()) {
             return Err(ParameterError::new(
@@ -192,47 +180,16 @@ impl<T: Real> PeriodicSpline<T> {
         let (mut t, mut y) = (t.to_vec(), y.to_vec());
         t.push(t[0] + period);
         y.push(y[0]);
-        Self::build(t, y)
+        Ok(Self::build(t, y))
     }
 
-    fn build(t: Vec<T>, y: Vec<T>) -> Result<Self, ParameterError> {
-        if let Some(i) = t.iter().position(|v| !v.is_finite()) {
-            return Err(ParameterError::new(
-                "t[i]",
-                t[i].as_f64(),
-                "finite sample times",
-            ));
+    /// A closed table of checked samples.
+    fn build(t: Vec<T>, y: Vec<T>) -> Self {
+        let period = t[t.len() - 1] - t[0];
+        Self {
+            spline: CubicSpline::periodic(t, y),
+            period,
         }
-        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-            return Err(ParameterError::new(
-                "y[i]",
-                y[i].as_f64(),
-                "finite sample values",
-            ));
-        }
-        if let Some(i) = t.windows(2).position(|w| w[1] <= w[0]) {
-            return Err(ParameterError::new(
-                "t[i + 1] - t[i]",
-                (t[i + 1] - t[i]).as_f64(),
-                "strictly increasing sample times",
-            ));
-        }
-        let n = t.len() - 1; // intervals = unknown second derivatives
-        let h: Vec<T> = t.windows(2).map(|w| w[1] - w[0]).collect();
-        let slope: Vec<T> = (0..n).map(|i| (y[i + 1] - y[i]) / h[i]).collect();
-        // cyclic tridiagonal system for m_0..m_{n-1}:
-        // h_{i-1} m_{i-1} + 2 (h_{i-1} + h_i) m_i + h_i m_{i+1} = 6 (s_i - s_{i-1})
-        let prev = |i: usize| (i + n - 1) % n;
-        let sub: Vec<T> = (0..n).map(|i| h[prev(i)]).collect();
-        let diag: Vec<T> = (0..n).map(|i| T::of(2.0) * (h[prev(i)] + h[i])).collect();
-        let sup: Vec<T> = h.clone();
-        let rhs: Vec<T> = (0..n)
-            .map(|i| T::of(6.0) * (slope[i] - slope[prev(i)]))
-            .collect();
-        let mut m = solve_cyclic(&sub, &diag, &sup, &rhs);
-        m.push(m[0]);
-        let period = t[n] - t[0];
-        Ok(Self { t, y, m, period })
     }
 
     /// Reads a closed table from a text file of two whitespace-separated
@@ -274,9 +231,10 @@ impl<T: Real> PeriodicSpline<T> {
     /// (unit conversion: SI m³/s to CGS cm³/s is `scaled(1.0, 1e6)`).
     pub fn scaled(&self, time: T, value: T) -> Result<Self, ParameterError> {
         crate::error::check("time", time, "a positive factor", |f| f > T::zero())?;
-        let t: Vec<T> = self.t.iter().map(|&x| x * time).collect();
-        let y: Vec<T> = self.y.iter().map(|&x| x * value).collect();
-        Self::build(t, y)
+        let t: Vec<T> = self.times().iter().map(|&x| x * time).collect();
+        let y: Vec<T> = self.values().iter().map(|&x| x * value).collect();
+        CubicSpline::check_samples(&t, &y, ("time", "value"), 2)?;
+        Ok(Self::build(t, y))
     }
 
     /// The period.
@@ -286,95 +244,30 @@ impl<T: Real> PeriodicSpline<T> {
 
     /// The sample times (closed: the last is one period after the first).
     pub fn times(&self) -> &[T] {
-        &self.t
+        self.spline.knots()
     }
 
     /// The sample values.
     pub fn values(&self) -> &[T] {
-        &self.y
+        self.spline.values()
     }
 
     /// The interpolant at t (any t: the table repeats with its period).
     pub fn at(&self, t: T) -> T {
-        let n = self.t.len() - 1;
-        let t0 = self.t[0];
+        let knots = self.spline.knots();
+        let t0 = knots[0];
         let x = t - t0;
         let mut tau = t0 + (x - (x / self.period).floor() * self.period);
-        if tau >= self.t[n] || tau < t0 || tau.is_nan() {
+        if tau >= knots[knots.len() - 1] || tau < t0 || tau.is_nan() {
             tau = t0;
         }
-        let i = self.t.partition_point(|&x| x <= tau).clamp(1, n) - 1;
-        let (a, b) = (self.t[i], self.t[i + 1]);
-        let h = b - a;
-        let (l, r) = (b - tau, tau - a);
-        let six = T::of(6.0);
-        self.m[i] * l * l * l / (six * h)
-            + self.m[i + 1] * r * r * r / (six * h)
-            + (self.y[i] / h - self.m[i] * h / six) * l
-            + (self.y[i + 1] / h - self.m[i + 1] * h / six) * r
+        self.spline.evaluate(tau).0
     }
 
     /// The mean of the interpolant over one period (exact).
     pub fn mean(&self) -> T {
-        let n = self.t.len() - 1;
-        let mut integral = T::zero();
-        for i in 0..n {
-            let h = self.t[i + 1] - self.t[i];
-            integral += h * (self.y[i] + self.y[i + 1]) * T::of(0.5)
-                - h * h * h * (self.m[i] + self.m[i + 1]) / T::of(24.0);
-        }
-        integral / self.period
+        self.spline.integral() / self.period
     }
-}
-
-/// Solves the cyclic tridiagonal system
-/// sub_i x_{i-1} + diag_i x_i + sup_i x_{i+1} = rhs_i (indices mod n) by
-/// the Sherman–Morrison correction of the Thomas algorithm (the spline's
-/// system is strictly diagonally dominant, so no pivoting is needed).
-fn solve_cyclic<T: Real>(sub: &[T], diag: &[T], sup: &[T], rhs: &[T]) -> Vec<T> {
-    let n = diag.len();
-    if n == 1 {
-        return vec![rhs[0] / (diag[0] + sub[0] + sup[0])];
-    }
-    if n == 2 {
-        // [d0, s0 + b0; b1 + s1, d1]
-        let (a, b, c, d) = (diag[0], sup[0] + sub[0], sub[1] + sup[1], diag[1]);
-        let det = a * d - b * c;
-        return vec![
-            (rhs[0] * d - b * rhs[1]) / det,
-            (a * rhs[1] - c * rhs[0]) / det,
-        ];
-    }
-    let thomas = |d: &[T], r: &[T]| -> Vec<T> {
-        let mut c = vec![T::zero(); n];
-        let mut x = vec![T::zero(); n];
-        c[0] = sup[0] / d[0];
-        x[0] = r[0] / d[0];
-        for i in 1..n {
-            let den = d[i] - sub[i] * c[i - 1];
-            c[i] = if i + 1 < n { sup[i] / den } else { T::zero() };
-            x[i] = (r[i] - sub[i] * x[i - 1]) / den;
-        }
-        for i in (0..n - 1).rev() {
-            x[i] = x[i] - c[i] * x[i + 1];
-        }
-        x
-    };
-    // A = B + w v^T with corner entries sub_0 (row 0, col n-1), sup_{n-1}
-    // (row n-1, col 0): w = (γ, 0.., sup_{n-1}), v = (1, 0.., sub_0/γ)
-    let gamma = -diag[0];
-    let mut d = diag.to_vec();
-    d[0] = diag[0] - gamma;
-    d[n - 1] = diag[n - 1] - sup[n - 1] * sub[0] / gamma;
-    let y = thomas(&d, rhs);
-    let mut w = vec![T::zero(); n];
-    w[0] = gamma;
-    w[n - 1] = sup[n - 1];
-    let z = thomas(&d, &w);
-    let vy = y[0] + sub[0] / gamma * y[n - 1];
-    let vz = z[0] + sub[0] / gamma * z[n - 1];
-    let f = vy / (T::one() + vz);
-    y.iter().zip(&z).map(|(&a, &b)| a - f * b).collect()
 }
 
 /// A Fourier series

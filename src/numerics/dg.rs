@@ -26,9 +26,9 @@
 use crate::Real;
 use crate::error::NumericsError;
 use crate::numerics::basis::{MAX_DEGREE, ReferenceElement};
-use crate::numerics::ends::{EndFlux, EndState, EndValue, Side};
+use crate::numerics::ends::{EndContext, EndFlux, EndState, EndValue, Side};
 use crate::numerics::flux::NumericalFlux;
-use crate::numerics::law::{BalanceLaw, State};
+use crate::numerics::law::{BalanceLaw, State, difference_step};
 use crate::numerics::mesh::Mesh;
 use crate::numerics::source::{QuadratureData, SourceDiscretization};
 use nalgebra::Matrix2;
@@ -234,6 +234,24 @@ where
             right += c;
         }
         (left, right)
+    }
+    /// The trace of the discrete solution `u` at one end.
+    pub fn end_trace(&self, side: Side, u: &[T]) -> State<T> {
+        match side {
+            Side::Left => self.element_traces(u, 0).0,
+            Side::Right => self.element_traces(u, self.mesh.elements() - 1).1,
+        }
+    }
+    /// What an end condition sees at `side` at time t with the interior
+    /// trace `interior`.
+    pub fn end_context(&self, side: Side, t: T, interior: State<T>) -> EndContext<'_, T, L::Point> {
+        EndContext {
+            side,
+            t,
+            z: self.end_z(side),
+            interior,
+            point: self.end_point(side),
+        }
     }
     /// The traces of the discrete solution `u` at z = 0 and z = L.
     pub fn end_traces(&self, u: &[T]) -> (State<T>, State<T>) {
@@ -630,8 +648,7 @@ where
                 let n = self.law.source_gradient_matrix(&mean, pt) * half;
                 let mut dmat = Matrix2::<T>::zeros();
                 for c in 0..2 {
-                    let h = T::difference_step()
-                        * mean[c].abs().max(T::difference_step() * mean[0].abs());
+                    let h = difference_step(&mean, c);
                     let (mut up, mut dn) = (mean, mean);
                     up[c] += h;
                     dn[c] -= h;

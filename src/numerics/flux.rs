@@ -5,7 +5,7 @@
 //! Consistency F*(u, u) = F(u) holds for all of them.
 
 use crate::Real;
-use crate::numerics::law::{BalanceLaw, State};
+use crate::numerics::law::{BalanceLaw, State, difference_step};
 use nalgebra::Matrix2;
 
 /// A numerical flux for a two-component balance law.
@@ -60,8 +60,7 @@ pub trait NumericalFlux<T: Real> {
         for c in 0..2 {
             for (side, j) in [(0, &mut jl), (1, &mut jr)] {
                 let base = if side == 0 { left } else { right };
-                let h =
-                    T::difference_step() * base[c].abs().max(T::difference_step() * base[0].abs());
+                let h = difference_step(base, c);
                 let (mut lp, mut rp, mut lm, mut rm) = (*left, *right, *left, *right);
                 if side == 0 {
                     lp[c] += h;
@@ -143,7 +142,7 @@ impl<T: Real> NumericalFlux<T> for LocalLaxFriedrichs {
         let base = if side == 0 { left } else { right };
         let jump = right - left;
         for c in 0..2 {
-            let h = T::difference_step() * base[c].abs().max(T::difference_step() * base[0].abs());
+            let h = difference_step(base, c);
             let (mut up, mut dn) = (*base, *base);
             up[c] += h;
             dn[c] -= h;

@@ -12,6 +12,15 @@ use nalgebra::{Matrix2, Vector2};
 /// The two conserved variables at one point.
 pub type State<T> = Vector2<T>;
 
+/// The central-difference step for component `c` of the state `u`:
+/// [`Real::difference_step`] (ε^(1/3)) relative to |u_c|, but at least
+/// relative to |u_0|, so that a vanishing second component is perturbed on
+/// the scale of the first. Every difference quotient in a state uses it.
+#[inline]
+pub fn difference_step<T: Real>(u: &State<T>, c: usize) -> T {
+    T::difference_step() * u[c].abs().max(T::difference_step() * u[0].abs())
+}
+
 /// A 1D system of two balance laws with z-dependent coefficients.
 pub trait BalanceLaw<T: Real> {
     /// Coefficients at one location (precomputed once per quadrature point).
@@ -59,7 +68,7 @@ pub trait BalanceLaw<T: Real> {
     ) -> (Matrix2<T>, Matrix2<T>) {
         let mut ju = Matrix2::zeros();
         for c in 0..2 {
-            let h = T::difference_step() * u[c].abs().max(T::difference_step() * u[0].abs());
+            let h = difference_step(u, c);
             let mut up = *u;
             let mut dn = *u;
             up[c] += h;

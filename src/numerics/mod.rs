@@ -16,4 +16,5 @@ pub mod mesh;
 pub mod newton;
 pub mod semidiscretization;
 pub mod source;
+pub mod spline;
 pub mod time;

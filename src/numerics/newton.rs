@@ -48,9 +48,10 @@ pub trait SteadyProblem<T: Real>: SemiDiscretization<T> {
     /// How many leading unknowns make up the steady state.
     fn steady_len(&self) -> usize;
 
-    /// The steady residual (1/time) of the rates `rate(i)` at the state `u`
-    /// with the largest wave speed `speed`, over the steady unknowns.
-    fn residual_norm(&self, u: &[T], speed: T, rate: &dyn Fn(usize) -> T) -> f64;
+    /// The steady residual (1/time) of the rates `rate` at the state `u`
+    /// with the largest wave speed `speed`, over the steady unknowns (both
+    /// slices at least [`SteadyProblem::steady_len`] long).
+    fn residual_norm(&self, u: &[T], speed: T, rate: &[T]) -> f64;
 
     /// ∂(rate)/∂u over the steady unknowns, as (row, column, value)
     /// triplets (duplicates summed) into `out` (cleared first); the
@@ -69,7 +70,7 @@ pub trait SteadyProblem<T: Real>: SemiDiscretization<T> {
 ///   ||dA/dt|| / ||A||   and   ||dQ/dt|| / (||A|| λ_max),
 ///
 /// over the DG coefficients (`u` interleaved as `[A, Q, A, Q, ...]`,
-/// `rate(i)` the rate of coefficient i), with λ_max the largest wave speed
+/// `rate[i]` the rate of coefficient i), with λ_max the largest wave speed
 /// of the state. Both are relative rates of change, in 1/time: a pressure
 /// change δp moves A by δp A/(ρ c^2) and Q by δp A/(ρ c), so A λ_max is the
 /// flow scale on which Q changes, and the residual does not depend on the
@@ -80,14 +81,14 @@ pub trait SteadyProblem<T: Real>: SemiDiscretization<T> {
 /// use bloodflow1d::numerics::newton::steady_residual;
 /// let u = [2.0, 0.0, 2.0, 0.0]; // A = 2 in two coefficients, Q = 0
 /// let rate = [0.0, 1.0, 0.0, 0.0];
-/// let r = steady_residual(&u, 10.0, |i| rate[i]);
+/// let r = steady_residual(&u, 10.0, &rate);
 /// assert!((r - 1.0 / (8.0_f64.sqrt() * 10.0)).abs() < 1e-15);
 /// ```
-pub fn steady_residual<T: Real>(u: &[T], speed: T, rate: impl Fn(usize) -> T) -> f64 {
+pub fn steady_residual<T: Real>(u: &[T], speed: T, rate: &[T]) -> f64 {
     let mut num = [0.0f64; 2];
     let mut area = 0.0f64;
-    for (i, x) in u.iter().enumerate() {
-        let r = rate(i).as_f64();
+    for (i, (x, r)) in u.iter().zip(rate).enumerate() {
+        let r = r.as_f64();
         num[i % 2] += r * r;
         if i % 2 == 0 {
             area += x.as_f64() * x.as_f64();
@@ -254,13 +255,13 @@ fn round_off_floor<T: Real, P: SteadyProblem<T>>(
     u: &[T],
     speed: T,
     jac: &[(usize, usize, T)],
-    scratch: &mut [f64],
+    scratch: &mut [T],
 ) -> f64 {
-    scratch.fill(0.0);
+    scratch.fill(T::zero());
     for &(i, j, v) in jac {
-        scratch[i] += (v * u[j]).abs().as_f64();
+        scratch[i] += (v * u[j]).abs();
     }
-    T::epsilon().as_f64() * problem.residual_norm(u, speed, &|i| T::of(scratch[i]))
+    T::epsilon().as_f64() * problem.residual_norm(u, speed, scratch)
 }
 
 impl SteadySolver {
@@ -309,7 +310,7 @@ impl SteadySolver {
         let mut u: Vec<T> = output.to_vec();
         let mut r = vec![T::zero(); len];
         let mut speed = problem.rhs(t, &u, &mut r)?;
-        let mut res = problem.residual_norm(&u, speed, &|i| r[i]);
+        let mut res = problem.residual_norm(&u, speed, &r);
         let mut history = Vec::with_capacity(self.max_iterations + 1);
         history.push(res);
         let mut steps = Vec::with_capacity(self.max_iterations);
@@ -323,7 +324,7 @@ impl SteadySolver {
         let mut delta = Mat::<f64>::zeros(n, 1);
         let mut trial = u.clone();
         let mut r_trial = vec![T::zero(); len];
-        let mut scratch = vec![0.0f64; n];
+        let mut scratch = vec![T::zero(); n];
         let mut best = (res, u.clone(), f64::NAN);
         let mut iterations = 0;
         let fail = |iterations: usize, best: &(f64, Vec<T>, f64), history: Vec<f64>| {
@@ -393,7 +394,7 @@ impl SteadySolver {
                 }
                 match problem.rhs(t, &trial, &mut r_trial) {
                     Ok(s) => {
-                        let res_new = problem.residual_norm(&trial, s, &|i| r_trial[i]);
+                        let res_new = problem.residual_norm(&trial, s, &r_trial);
                         if res_new.is_finite() {
                             steps.push(dtau);
                             dtau = (dtau * res / res_new.max(1e-300)).min(1e15);

@@ -22,9 +22,9 @@
 use crate::Real;
 use crate::error::{Error, NumericsError};
 use crate::numerics::dg::DgOperator;
-use crate::numerics::ends::{Auxiliary, AuxiliaryKind, EndCondition, EndContext, EndValue, Side};
+use crate::numerics::ends::{AuxiliaryKind, EndCondition, EndContext, EndValue, Side};
 use crate::numerics::flux::NumericalFlux;
-use crate::numerics::law::{BalanceLaw, State};
+use crate::numerics::law::{BalanceLaw, State, difference_step};
 use crate::numerics::newton::{SteadyProblem, steady_residual};
 use crate::numerics::source::SourceDiscretization;
 use crate::numerics::time::SemiDiscretization;
@@ -33,27 +33,27 @@ use crate::numerics::time::SemiDiscretization;
 pub const FLUX_INTEGRALS: [&str; 2] = ["flux_integral_0", "flux_integral_1"];
 
 /// Where one auxiliary unknown sits.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AuxiliarySlot<T> {
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct AuxiliarySlot {
     /// The end that owns it.
     pub side: Side,
-    /// Its declaration (name, kind, scale).
-    pub auxiliary: Auxiliary<T>,
+    /// Its name.
+    pub name: &'static str,
+    /// State variable or running integral.
+    pub kind: AuxiliaryKind,
     /// Its index in the state vector.
     pub index: usize,
 }
 
 /// The unknowns of one end: indices of its own auxiliary unknowns (in its
 /// declared order) and of its two flux integrals, with scratch for one
-/// stage's values and rates.
-#[derive(Debug, Clone)]
+/// stage's values and rates (two of each, for central differences).
+#[derive(Debug, Clone, Default)]
 struct EndSlots<T> {
     own: Vec<usize>,
     integrals: [usize; 2],
-    values: Vec<T>,
-    rates: Vec<T>,
-    probe: Vec<T>,
-    rates_minus: Vec<T>,
+    values: [Vec<T>; 2],
+    rates: [Vec<T>; 2],
 }
 
 /// A DG operator with the conditions at its two ends (see the
@@ -62,9 +62,8 @@ pub struct DgSemidiscretization<T: Real, L: BalanceLaw<T>, F, S, E = Box<dyn End
     operator: DgOperator<T, L, F, S>,
     ends: [E; 2],
     slots: [EndSlots<T>; 2],
-    layout: Vec<AuxiliarySlot<T>>,
+    layout: Vec<AuxiliarySlot>,
     steady_len: usize,
-    len: usize,
 }
 
 impl<T, L, F, S, E> DgSemidiscretization<T, L, F, S, E>
@@ -86,29 +85,21 @@ where
         let mut s = Self {
             operator,
             ends: [left, right],
-            slots: std::array::from_fn(|_| EndSlots {
-                own: Vec::new(),
-                integrals: [0; 2],
-                values: Vec::new(),
-                rates: Vec::new(),
-                probe: Vec::new(),
-                rates_minus: Vec::new(),
-            }),
+            slots: Default::default(),
             layout: Vec::new(),
             steady_len: 0,
-            len: 0,
         };
         s.lay_out()?;
         Ok(s)
     }
 
-    fn lay_out(&mut self) -> Result<(), Error> {
-        for (k, side) in Side::BOTH.into_iter().enumerate() {
-            let declared = self.ends[k].auxiliary();
+    fn check_declarations(&self) -> Result<(), Error> {
+        for (end, side) in self.ends.iter().zip(Side::BOTH) {
+            let declared = end.auxiliary();
             for (i, a) in declared.iter().enumerate() {
-                let clash = FLUX_INTEGRALS.contains(&a.name)
-                    || declared[..i].iter().any(|b| b.name == a.name);
-                if clash {
+                if FLUX_INTEGRALS.contains(&a.name)
+                    || declared[..i].iter().any(|b| b.name == a.name)
+                {
                     return Err(Error::Configuration(format!(
                         "the {} condition declares the auxiliary unknown `{}` twice or \
                          under a reserved name",
@@ -127,32 +118,39 @@ where
                 }
             }
         }
+        Ok(())
+    }
+
+    /// Assigns every auxiliary unknown its index (see the [module docs](self)).
+    fn lay_out(&mut self) -> Result<(), Error> {
+        self.check_declarations()?;
         let mut next = self.operator.coefficients();
-        let mut layout = Vec::new();
+        self.layout.clear();
+        for (slots, end) in self.slots.iter_mut().zip(&self.ends) {
+            let n = end.auxiliary().len();
+            slots.own = vec![0; n];
+            slots.values = [vec![T::zero(); n], vec![T::zero(); n]];
+            slots.rates = [vec![T::zero(); n], vec![T::zero(); n]];
+        }
         for kind in [AuxiliaryKind::State, AuxiliaryKind::Integral] {
             for (k, side) in Side::BOTH.into_iter().enumerate() {
+                let place = |name, index| AuxiliarySlot {
+                    side,
+                    name,
+                    kind,
+                    index,
+                };
                 if kind == AuxiliaryKind::Integral {
                     for (c, name) in FLUX_INTEGRALS.into_iter().enumerate() {
                         self.slots[k].integrals[c] = next;
-                        layout.push(AuxiliarySlot {
-                            side,
-                            auxiliary: Auxiliary {
-                                name,
-                                kind,
-                                scale: T::one(),
-                            },
-                            index: next,
-                        });
+                        self.layout.push(place(name, next));
                         next += 1;
                     }
                 }
-                for a in self.ends[k].auxiliary() {
-                    if a.kind == kind {
-                        layout.push(AuxiliarySlot {
-                            side,
-                            auxiliary: *a,
-                            index: next,
-                        });
+                for (a, declared) in self.ends[k].auxiliary().iter().enumerate() {
+                    if declared.kind == kind {
+                        self.slots[k].own[a] = next;
+                        self.layout.push(place(declared.name, next));
                         next += 1;
                     }
                 }
@@ -161,26 +159,6 @@ where
                 self.steady_len = next;
             }
         }
-        for (k, side) in Side::BOTH.into_iter().enumerate() {
-            let own: Vec<usize> = self.ends[k]
-                .auxiliary()
-                .iter()
-                .map(|a| {
-                    layout
-                        .iter()
-                        .find(|s| s.side == side && s.auxiliary.name == a.name)
-                        .map(|s| s.index)
-                        .expect("every declared auxiliary unknown is laid out")
-                })
-                .collect();
-            self.slots[k].values = vec![T::zero(); own.len()];
-            self.slots[k].rates = vec![T::zero(); own.len()];
-            self.slots[k].probe = vec![T::zero(); own.len()];
-            self.slots[k].rates_minus = vec![T::zero(); own.len()];
-            self.slots[k].own = own;
-        }
-        self.layout = layout;
-        self.len = next;
         Ok(())
     }
 
@@ -189,34 +167,27 @@ where
     /// the initial state): zero, then whatever each end's
     /// [`EndCondition::initialize`] sets from the initial trace. The flux
     /// integrals start at zero.
-    pub fn initialize_ends(&mut self, t: T, u: &mut [T]) -> Result<(), NumericsError> {
+    pub fn initialize_ends(&mut self, t: T, u: &mut [T]) {
         for side in Side::BOTH {
-            self.initialize_end(side, t, u)?;
+            self.initialize_end(side, t, u);
         }
-        Ok(())
     }
 
-    fn initialize_end(&mut self, side: Side, t: T, u: &mut [T]) -> Result<(), NumericsError> {
+    fn initialize_end(&mut self, side: Side, t: T, u: &mut [T]) {
         let k = side as usize;
-        let (left, right) = self.operator.end_traces(u);
-        let interior = if side == Side::Left { left } else { right };
-        let ctx = EndContext {
-            side,
-            t,
-            z: self.operator.end_z(side),
-            interior,
-            point: self.operator.end_point(side),
-        };
+        let ctx = self
+            .operator
+            .end_context(side, t, self.operator.end_trace(side, u));
         let slots = &mut self.slots[k];
-        slots.values.iter_mut().for_each(|v| *v = T::zero());
-        self.ends[k].initialize(self.operator.law(), &ctx, &mut slots.values);
-        for (&i, &v) in slots.own.iter().zip(&slots.values) {
+        let values = &mut slots.values[0];
+        values.iter_mut().for_each(|v| *v = T::zero());
+        self.ends[k].initialize(self.operator.law(), &ctx, values);
+        for (&i, &v) in slots.own.iter().zip(values.iter()) {
             u[i] = v;
         }
         for i in slots.integrals {
             u[i] = T::zero();
         }
-        Ok(())
     }
 
     /// Replaces the condition at one end and lays the state vector out
@@ -227,8 +198,8 @@ where
         let keep: Vec<(Side, &'static str, T)> = self
             .layout
             .iter()
-            .filter(|s| s.side != side || FLUX_INTEGRALS.contains(&s.auxiliary.name))
-            .map(|s| (s.side, s.auxiliary.name, u[s.index]))
+            .filter(|s| s.side != side || FLUX_INTEGRALS.contains(&s.name))
+            .map(|s| (s.side, s.name, u[s.index]))
             .collect();
         let previous = std::mem::replace(&mut self.ends[side as usize], end);
         if let Err(e) = self.lay_out() {
@@ -237,9 +208,9 @@ where
             return Err(e);
         }
         let n = self.operator.coefficients();
-        let mut v = vec![T::zero(); self.len];
+        let mut v = vec![T::zero(); self.len()];
         v[..n].copy_from_slice(&u[..n]);
-        self.initialize_end(side, t, &mut v)?;
+        self.initialize_end(side, t, &mut v);
         for (s, name, x) in keep {
             if let Some(i) = self.auxiliary_index(s, name) {
                 v[i] = x;
@@ -265,7 +236,7 @@ where
 
     /// Every auxiliary unknown with its place in the state vector, in
     /// state-vector order.
-    pub fn auxiliary_slots(&self) -> &[AuxiliarySlot<T>] {
+    pub fn auxiliary_slots(&self) -> &[AuxiliarySlot] {
         &self.layout
     }
 
@@ -275,7 +246,7 @@ where
     pub fn auxiliary_index(&self, side: Side, name: &str) -> Option<usize> {
         self.layout
             .iter()
-            .find(|s| s.side == side && s.auxiliary.name == name)
+            .find(|s| s.side == side && s.name == name)
             .map(|s| s.index)
     }
 
@@ -283,51 +254,39 @@ where
     /// exterior state the end condition supplies, the flux formed from it
     /// and the wave speed (allocates; for output).
     pub fn end_value(&self, side: Side, t: T, u: &[T]) -> Result<EndValue<T>, NumericsError> {
-        let ctx = self.context(side, t, u);
+        let ctx = self
+            .operator
+            .end_context(side, t, self.operator.end_trace(side, u));
         let k = side as usize;
         let aux: Vec<T> = self.slots[k].own.iter().map(|&i| u[i]).collect();
         let state = self.ends[k].exterior(self.operator.law(), &ctx, &aux)?;
         Ok(self.operator.end_value(side, &ctx.interior, &state))
     }
+}
 
-    /// The end context of `side` for the coefficients of `u` (the traces
-    /// are computed from the coefficients directly).
-    fn context(&self, side: Side, t: T, u: &[T]) -> EndContext<'_, T, L::Point> {
-        let (left, right) = self.operator.end_traces(u);
-        EndContext {
-            side,
-            t,
-            z: self.operator.end_z(side),
-            interior: if side == Side::Left { left } else { right },
-            point: self.operator.end_point(side),
-        }
-    }
-
-    /// The lifted end flux and the rates of the end's own auxiliary
-    /// unknowns for the interior trace `interior` and auxiliary values
-    /// `aux` (the Jacobian differentiates this).
-    fn end_response(
-        &self,
-        side: Side,
-        t: T,
-        interior: State<T>,
-        aux: &[T],
-        rates: &mut [T],
-    ) -> Result<State<T>, NumericsError> {
-        let k = side as usize;
-        let ctx = EndContext {
-            side,
-            t,
-            z: self.operator.end_z(side),
-            interior,
-            point: self.operator.end_point(side),
-        };
-        let law = self.operator.law();
-        let state = self.ends[k].exterior(law, &ctx, aux)?;
-        let value = self.operator.end_value(side, &interior, &state);
-        self.ends[k].auxiliary_rate(law, &ctx, aux, &value, rates)?;
-        Ok(self.operator.lifted_end_flux(side, &interior, &value))
-    }
+/// What one stage needs from an end: the end value for the context `ctx`
+/// and auxiliary values `aux`, with the lifted end flux, and the rates of
+/// the end's own auxiliary unknowns in `rates` (the Jacobian differentiates
+/// this).
+fn end_response<T, L, F, S, E>(
+    op: &DgOperator<T, L, F, S>,
+    end: &E,
+    ctx: &EndContext<'_, T, L::Point>,
+    aux: &[T],
+    rates: &mut [T],
+) -> Result<(EndValue<T>, State<T>), NumericsError>
+where
+    T: Real,
+    L: BalanceLaw<T>,
+    F: NumericalFlux<T>,
+    S: SourceDiscretization<T, L>,
+    E: EndCondition<T, L>,
+{
+    let state = end.exterior(op.law(), ctx, aux)?;
+    let value = op.end_value(ctx.side, &ctx.interior, &state);
+    end.auxiliary_rate(op.law(), ctx, aux, &value, rates)?;
+    let lifted = op.lifted_end_flux(ctx.side, &ctx.interior, &value);
+    Ok((value, lifted))
 }
 
 impl<T, L, F, S, E> SemiDiscretization<T> for DgSemidiscretization<T, L, F, S, E>
@@ -339,33 +298,31 @@ where
     E: EndCondition<T, L>,
 {
     fn len(&self) -> usize {
-        self.len
+        self.layout
+            .last()
+            .map_or(self.operator.coefficients(), |s| s.index + 1)
     }
 
     fn rhs(&mut self, t: T, u: &[T], du: &mut [T]) -> Result<T, NumericsError> {
         let traces = self.operator.traces(t, u)?;
-        let mut values = [None; 2];
+        let mut values = [EndValue {
+            flux: State::zeros(),
+            exterior: State::zeros(),
+            speed: T::zero(),
+        }; 2];
         for (k, side) in Side::BOTH.into_iter().enumerate() {
             let interior = if k == 0 { traces.0 } else { traces.1 };
-            let ctx = EndContext {
-                side,
-                t,
-                z: self.operator.end_z(side),
-                interior,
-                point: self.operator.end_point(side),
-            };
-            let slots = &mut self.slots[k];
-            for (v, &i) in slots.values.iter_mut().zip(&slots.own) {
+            let (op, end, slots) = (&self.operator, &self.ends[k], &mut self.slots[k]);
+            let ctx = op.end_context(side, t, interior);
+            let (aux, rates) = (&mut slots.values[0], &mut slots.rates[0]);
+            for (v, &i) in aux.iter_mut().zip(&slots.own) {
                 *v = u[i];
             }
-            let law = self.operator.law();
-            let state = self.ends[k].exterior(law, &ctx, &slots.values)?;
-            let value = self.operator.end_value(side, &interior, &state);
-            self.ends[k].auxiliary_rate(law, &ctx, &slots.values, &value, &mut slots.rates)?;
-            for (a, (&i, &r)) in self.ends[k]
+            let (value, _) = end_response(op, end, &ctx, aux, rates)?;
+            for (a, (&i, &r)) in end
                 .auxiliary()
                 .iter()
-                .zip(slots.own.iter().zip(&slots.rates))
+                .zip(slots.own.iter().zip(rates.iter()))
             {
                 if !r.is_finite() {
                     return Err(NumericsError::Boundary {
@@ -383,12 +340,9 @@ where
             }
             du[slots.integrals[0]] = value.flux[0];
             du[slots.integrals[1]] = value.flux[1];
-            values[k] = Some(value);
+            values[k] = value;
         }
-        let [Some(left), Some(right)] = values else {
-            unreachable!("both ends were evaluated above")
-        };
-        self.operator.finish(t, u, &left, &right, du)
+        self.operator.finish(t, u, &values[0], &values[1], du)
     }
 
     fn stable_time_step(&self, cfl: T, max_speed: T) -> T {
@@ -410,15 +364,14 @@ where
 
     /// The larger of [`steady_residual`] over the coefficients and, for each
     /// state-kind auxiliary unknown x, |dx/dt| / max(|x|, scale).
-    fn residual_norm(&self, u: &[T], speed: T, rate: &dyn Fn(usize) -> T) -> f64 {
+    fn residual_norm(&self, u: &[T], speed: T, rate: &[T]) -> f64 {
         let n = self.operator.coefficients();
-        let mut r = steady_residual(&u[..n], speed, rate);
-        for k in 0..2 {
-            let declared = self.ends[k].auxiliary();
-            for (a, &i) in self.slots[k].own.iter().enumerate() {
-                if declared[a].kind == AuxiliaryKind::State {
-                    let size = u[i].abs().max(declared[a].scale);
-                    r = r.max((rate(i) / size).abs().as_f64());
+        let mut r = steady_residual(&u[..n], speed, &rate[..n]);
+        for (slots, end) in self.slots.iter().zip(&self.ends) {
+            for (a, &i) in end.auxiliary().iter().zip(&slots.own) {
+                if a.kind == AuxiliaryKind::State {
+                    let size = u[i].abs().max(a.scale);
+                    r = r.max((rate[i] / size).abs().as_f64());
                 }
             }
         }
@@ -436,34 +389,40 @@ where
         out: &mut Vec<(usize, usize, T)>,
     ) -> Result<(), NumericsError> {
         self.operator.jacobian_into(t, u, out)?;
-        let m = self.operator.reference_element().modes();
+        let op = &self.operator;
+        let m = op.reference_element().modes();
         for (k, side) in Side::BOTH.into_iter().enumerate() {
-            let e = self.operator.end_element(side);
-            let interior = self.context(side, t, u).interior;
-            // the scratch leaves self while self is borrowed for the responses
-            let mut plus = std::mem::take(&mut self.slots[k].values);
-            let mut minus = std::mem::take(&mut self.slots[k].probe);
-            let mut rp = std::mem::take(&mut self.slots[k].rates);
-            let mut rm = std::mem::take(&mut self.slots[k].rates_minus);
-            let own = &self.slots[k].own;
-            let declared = self.ends[k].auxiliary();
-            let is_state = |a: usize| declared[a].kind == AuxiliaryKind::State;
-            // columns: the two trace components, then the state unknowns
+            let (end, slots) = (&self.ends[k], &mut self.slots[k]);
+            let e = op.end_element(side);
+            let base = op.end_context(side, t, op.end_trace(side, u));
+            let [plus, minus] = &mut slots.values;
+            let [rp, rm] = &mut slots.rates;
+            let own = &slots.own;
+            let declared = end.auxiliary();
+            // column `col`: a trace component (0, 1) or a state unknown (2 + a);
+            // d(row)/d(column) for an end coefficient's row or an unknown's row
+            let push = |out: &mut Vec<(usize, usize, T)>, col: usize, row: usize, d: T, w: T| {
+                if col < 2 {
+                    for l in 0..m {
+                        let c = op.coefficient_index(e, l, col);
+                        out.push((row, c, d * w * op.end_trace_weight(side, l)));
+                    }
+                } else {
+                    out.push((row, own[col - 2], d * w));
+                }
+            };
             for col in 0..2 + own.len() {
-                if col >= 2 && !is_state(col - 2) {
+                if col >= 2 && declared[col - 2].kind != AuxiliaryKind::State {
                     continue;
                 }
                 for (a, &i) in own.iter().enumerate() {
                     (plus[a], minus[a]) = (u[i], u[i]);
                 }
-                let (mut ip, mut im) = (interior, interior);
+                let (mut up, mut down) = (base, base);
                 let h = if col < 2 {
-                    let h = T::difference_step()
-                        * interior[col]
-                            .abs()
-                            .max(T::difference_step() * interior[0].abs());
-                    ip[col] += h;
-                    im[col] -= h;
+                    let h = difference_step(&base.interior, col);
+                    up.interior[col] += h;
+                    down.interior[col] -= h;
                     h
                 } else {
                     let a = col - 2;
@@ -472,41 +431,21 @@ where
                     minus[a] -= h;
                     h
                 };
-                let gp = self.end_response(side, t, ip, &plus, &mut rp)?;
-                let gm = self.end_response(side, t, im, &minus, &mut rm)?;
+                let (_, gp) = end_response(op, end, &up, plus, rp)?;
+                let (_, gm) = end_response(op, end, &down, minus, rm)?;
                 let dg = (gp - gm) / (h + h);
                 for j in 0..m {
-                    let w = self.operator.end_lift_weight(side, j);
+                    let w = op.end_lift_weight(side, j);
                     for v in 0..2 {
-                        let row = self.operator.coefficient_index(e, j, v);
-                        if col < 2 {
-                            for l in 0..m {
-                                let c = self.operator.coefficient_index(e, l, col);
-                                let tw = self.operator.end_trace_weight(side, l);
-                                out.push((row, c, dg[v] * w * tw));
-                            }
-                        } else {
-                            out.push((row, own[col - 2], dg[v] * w));
-                        }
+                        push(out, col, op.coefficient_index(e, j, v), dg[v], w);
                     }
                 }
                 for (a, &row) in own.iter().enumerate() {
-                    if !is_state(a) {
-                        continue;
-                    }
-                    let dr = (rp[a] - rm[a]) / (h + h);
-                    if col < 2 {
-                        for l in 0..m {
-                            let c = self.operator.coefficient_index(e, l, col);
-                            out.push((row, c, dr * self.operator.end_trace_weight(side, l)));
-                        }
-                    } else {
-                        out.push((row, own[col - 2], dr));
+                    if declared[a].kind == AuxiliaryKind::State {
+                        push(out, col, row, (rp[a] - rm[a]) / (h + h), T::one());
                     }
                 }
             }
-            let slots = &mut self.slots[k];
-            (slots.values, slots.probe, slots.rates, slots.rates_minus) = (plus, minus, rp, rm);
         }
         Ok(())
     }

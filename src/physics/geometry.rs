@@ -7,6 +7,7 @@
 
 use crate::Real;
 use crate::error::{ParameterError, check};
+use crate::numerics::spline::CubicSpline;
 
 /// Reference radius R0(z) of a vessel of length L, with analytic derivatives.
 pub trait Geometry<T: Real> {
@@ -239,102 +240,35 @@ impl<T: Real> Geometry<T> for PaperStenosis<T> {
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tabulated<T> {
-    z: Vec<T>,
-    r: Vec<T>,
-    /// Second derivatives at the knots.
-    m: Vec<T>,
+    spline: CubicSpline<T>,
 }
 
 impl<T: Real> Tabulated<T> {
     /// Builds the spline through `(z[i], radius[i])`. Requires at least three
     /// samples, `z[0] = 0`, strictly increasing z, positive radii, all finite.
     pub fn new(z: &[T], radius: &[T]) -> Result<Self, ParameterError> {
-        if z.len() != radius.len() {
-            return Err(ParameterError::new(
-                "radius.len()",
-                radius.len() as f64,
-                "as many radius samples as z samples",
-            ));
-        }
-        if z.len() < 3 {
-            return Err(ParameterError::new(
-                "z.len()",
-                z.len() as f64,
-                "at least 3 samples",
-            ));
-        }
+        CubicSpline::check_samples(z, radius, ("z", "radius"), 3)?;
         check("z[0]", z[0], "0 (the vessel starts at z = 0)", |z0| {
             z0 == T::zero()
         })?;
-        for w in z.windows(2) {
-            check("z", w[1], "strictly increasing, finite samples", |b| {
-                b > w[0]
-            })?;
-        }
         for &r in radius {
             check("radius", r, "positive, finite samples", |r| r > T::zero())?;
         }
-        let n = z.len();
-        // Natural spline: tridiagonal system for the knot curvatures m_i
-        // (m_0 = m_{n-1} = 0), solved by the Thomas algorithm.
-        let mut m = vec![T::zero(); n];
-        let mut cp = vec![T::zero(); n];
-        let mut dp = vec![T::zero(); n];
-        let two = T::of(2.0);
-        let six = T::of(6.0);
-        for i in 1..n - 1 {
-            let h0 = z[i] - z[i - 1];
-            let h1 = z[i + 1] - z[i];
-            let a = h0;
-            let b = two * (h0 + h1);
-            let c = h1;
-            let d = six * ((radius[i + 1] - radius[i]) / h1 - (radius[i] - radius[i - 1]) / h0);
-            let denom = b - a * cp[i - 1];
-            cp[i] = c / denom;
-            dp[i] = (d - a * dp[i - 1]) / denom;
-        }
-        for i in (1..n - 1).rev() {
-            m[i] = dp[i] - cp[i] * m[i + 1];
-        }
         Ok(Self {
-            z: z.to_vec(),
-            r: radius.to_vec(),
-            m,
+            spline: CubicSpline::natural(z.to_vec(), radius.to_vec()),
         })
-    }
-
-    fn interval(&self, z: T) -> usize {
-        let n = self.z.len();
-        match self
-            .z
-            .binary_search_by(|zi| zi.partial_cmp(&z).unwrap_or(core::cmp::Ordering::Less))
-        {
-            Ok(i) => i.min(n - 2),
-            Err(i) => i.saturating_sub(1).min(n - 2),
-        }
     }
 
     /// (R0, R0', R0'') at z.
     fn eval(&self, z: T) -> (T, T, T) {
-        let i = self.interval(z);
-        let h = self.z[i + 1] - self.z[i];
-        let a = (self.z[i + 1] - z) / h;
-        let b = (z - self.z[i]) / h;
-        let six = T::of(6.0);
-        let (m0, m1) = (self.m[i], self.m[i + 1]);
-        let (r0, r1) = (self.r[i], self.r[i + 1]);
-        let value = a * r0 + b * r1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h * h / six;
-        let three = T::of(3.0);
-        let slope = (r1 - r0) / h
-            + (-(three * a * a - T::one()) * m0 + (three * b * b - T::one()) * m1) * h / six;
-        let curvature = a * m0 + b * m1;
-        (value, slope, curvature)
+        self.spline.evaluate(z)
     }
 }
 
 impl<T: Real> Geometry<T> for Tabulated<T> {
     fn length(&self) -> T {
-        self.z[self.z.len() - 1]
+        let z = self.spline.knots();
+        z[z.len() - 1]
     }
     fn radius(&self, z: T) -> T {
         self.eval(z).0

@@ -315,7 +315,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>>
         let len = system.len();
         let mut u = vec![T::zero(); len];
         project_initial(system.operator(), &self.initial, &mut u)?;
-        system.initialize_ends(T::zero(), &mut u)?;
+        system.initialize_ends(T::zero(), &mut u);
         Ok(Solver {
             clock: TimeLoop::new(self.tableau, len, self.time_step),
             previous: vec![T::zero(); len],
@@ -329,7 +329,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>>
 
 /// The L2 projection of the initial condition onto the DG space, into the
 /// coefficients of `u`.
-pub(crate) fn project_initial<T, M, F, S>(
+fn project_initial<T, M, F, S>(
     op: &DgOperator<T, M, F, S>,
     ic: &InitialCondition<T>,
     u: &mut [T],

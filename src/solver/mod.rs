@@ -334,17 +334,6 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>> S
         let samples = self.sample(n)?;
         write_samples_csv(path, &samples)
     }
-
-    /// One quantity of the solution at z in [0, L].
-    pub fn quantity_at(&self, quantity: Quantity, z: T) -> Result<T, Error> {
-        let s = self.evaluate(z)?;
-        Ok(match quantity {
-            Quantity::Pressure => s.pressure,
-            Quantity::Flow => s.flow,
-            Quantity::Area => s.area,
-            Quantity::Velocity => s.velocity,
-        })
-    }
 }
 
 /// Writes samples as CSV with header `z,A,Q,U,p` (full precision).

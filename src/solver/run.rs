@@ -196,26 +196,23 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>> S
         while self.time() < criterion.max_time {
             self.previous[..n].copy_from_slice(&self.u[..n]);
             let dt = self.step()?;
-            let (now, before) = (&self.u, &self.previous);
-            let speed = self.clock.last_speed();
-            residual = T::of(
-                self.system
-                    .residual_norm(now, speed, &|i| (now[i] - before[i]) / dt),
-            );
-            let mut report = RunReport::new(
-                self.time(),
-                self.steps() - steps0,
-                start.elapsed(),
-                StopReason::Reached,
-            );
-            report.residual = Some(residual);
-            if residual < criterion.tolerance {
-                return Ok(report);
+            // the previous state becomes the rate (u^{n+1} - u^n)/dt in place
+            for (r, &now) in self.previous[..n].iter_mut().zip(&self.u[..n]) {
+                *r = (now - *r) / dt;
             }
-            let mut p = self.progress(dt, start);
-            p.residual = Some(residual);
-            if !observer.observe(&p) {
-                report.stop = StopReason::Observer;
+            let speed = self.clock.last_speed();
+            residual = T::of(self.system.residual_norm(&self.u, speed, &self.previous));
+            let stop = if residual < criterion.tolerance {
+                Some(StopReason::Reached)
+            } else {
+                let mut p = self.progress(dt, start);
+                p.residual = Some(residual);
+                (!observer.observe(&p)).then_some(StopReason::Observer)
+            };
+            if let Some(stop) = stop {
+                let mut report =
+                    RunReport::new(self.time(), self.steps() - steps0, start.elapsed(), stop);
+                report.residual = Some(residual);
                 return Ok(report);
             }
         }
@@ -293,67 +290,47 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>> S
         let steps0 = self.steps();
         let ns = criterion.samples_per_cycle;
         let np = self.probes.len();
-        let mut previous: Option<Vec<T>> = None;
         let mut samples = vec![T::zero(); ns * np];
+        let mut previous = vec![T::zero(); ns * np];
         let mut change = T::infinity();
         let t0 = self.time();
+        let report = |s: &Self, stop, cycles, change| {
+            let mut r = RunReport::new(s.time(), s.steps() - steps0, start.elapsed(), stop);
+            r.cycles = Some(cycles);
+            r.periodic_change = Some(change);
+            r
+        };
         for cycle in 1..=criterion.max_cycles {
             self.clear_probes();
             let c0 = t0 + period * T::of_usize(cycle - 1);
             for k in 0..ns {
                 let tk = c0 + period * T::of_usize(k + 1) / T::of_usize(ns);
-                let r = self.advance_to_with(tk, observer)?;
-                if r.stop == StopReason::Observer {
-                    let mut report = RunReport::new(
-                        self.time(),
-                        self.steps() - steps0,
-                        start.elapsed(),
-                        StopReason::Observer,
-                    );
-                    report.cycles = Some(cycle - 1);
-                    report.periodic_change = Some(change);
-                    return Ok(report);
+                if self.advance_to_with(tk, observer)?.stop == StopReason::Observer {
+                    return Ok(report(self, StopReason::Observer, cycle - 1, change));
                 }
                 for (j, probe) in self.probes.iter().enumerate() {
                     samples[j * ns + k] = self.evaluate(probe.probe.z)?.pressure;
                 }
             }
-            if let Some(prev) = &previous {
+            if cycle > 1 {
                 change = T::zero();
-                for j in 0..np {
-                    let mut sum = T::zero();
-                    for k in 0..ns {
-                        let d = samples[j * ns + k] - prev[j * ns + k];
-                        sum += d * d;
-                    }
+                for (now, before) in samples.chunks_exact(ns).zip(previous.chunks_exact(ns)) {
+                    let sum = now
+                        .iter()
+                        .zip(before)
+                        .fold(T::zero(), |s, (a, b)| s + (*a - *b) * (*a - *b));
                     change = change.max((sum / T::of_usize(ns)).sqrt());
+                }
+                if change < criterion.tolerance {
+                    return Ok(report(self, StopReason::Reached, cycle, change));
                 }
                 let mut p = self.progress(self.clock.last_time_step(), start);
                 p.cycle = Some((cycle, change));
-                if change < criterion.tolerance {
-                    let mut report = RunReport::new(
-                        self.time(),
-                        self.steps() - steps0,
-                        start.elapsed(),
-                        StopReason::Reached,
-                    );
-                    report.cycles = Some(cycle);
-                    report.periodic_change = Some(change);
-                    return Ok(report);
-                }
                 if !observer.observe(&p) {
-                    let mut report = RunReport::new(
-                        self.time(),
-                        self.steps() - steps0,
-                        start.elapsed(),
-                        StopReason::Observer,
-                    );
-                    report.cycles = Some(cycle);
-                    report.periodic_change = Some(change);
-                    return Ok(report);
+                    return Ok(report(self, StopReason::Observer, cycle, change));
                 }
             }
-            previous = Some(samples.clone());
+            std::mem::swap(&mut samples, &mut previous);
         }
         Err(Error::PeriodicStateNotReached {
             cycles: criterion.max_cycles,

@@ -20,9 +20,6 @@ impl SteadySolver {
         solver: &mut Solver<T, M, F, S>,
     ) -> Result<NewtonReport, Error> {
         let t = solver.time();
-        let mut u = solver.u.clone();
-        let result = self.solve_problem(&mut solver.system, t, &mut u);
-        solver.u.copy_from_slice(&u);
-        result
+        self.solve_problem(&mut solver.system, t, &mut solver.u)
     }
 }
