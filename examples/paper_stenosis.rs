@@ -25,7 +25,7 @@ use std::path::Path;
 
 use bloodflow1d::prelude::*;
 use bloodflow1d::solver::write_samples_csv;
-use common::{LENGTH, Options, SAMPLES, SteadyVisitor};
+use common::{LENGTH, Options, PaperModel, SAMPLES};
 use plotters::prelude::*;
 
 struct RunResult {
@@ -42,11 +42,10 @@ struct RunResult {
 /// Keeps the steady profile and the run's statistics.
 struct Profile<'a>(&'a str, f64, f64);
 
-impl SteadyVisitor for Profile<'_> {
-    type Output = RunResult;
-    fn visit<M: Model<f64>>(
+impl Profile<'_> {
+    fn visit(
         &self,
-        solver: &mut Solver<f64, M>,
+        solver: &mut Solver<f64, PaperModel>,
         report: &RunReport<f64>,
     ) -> Result<RunResult, Error> {
         let samples = solver.sample(SAMPLES)?;
@@ -169,7 +168,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         break;
                     }
                     let (m, c, s) = &jobs[i];
-                    let r = common::run(m, c, *s, &o, &Profile(c, o.gamma, o.nu));
+                    let r = common::steady(m, c, *s, &o).and_then(|(mut solver, report)| {
+                        Profile(c, o.gamma, o.nu).visit(&mut solver, &report)
+                    });
                     slots.lock().unwrap()[i] = Some(r);
                 }
             });

@@ -33,7 +33,7 @@ use bloodflow1d::radial::{
     ReconstructionMethod, Section, wall_following_radii,
 };
 use bloodflow1d::solver::write_samples_csv;
-use common::{Flag, LENGTH, RMAX, SAMPLES, SteadyVisitor};
+use common::{Flag, LENGTH, PaperModel, RMAX, SAMPLES};
 use plotters::prelude::*;
 
 const PROBES: [f64; 2] = [2.16, 2.82];
@@ -108,11 +108,10 @@ fn evaluate(recon: &impl Reconstruction<f64>, s: &Section<f64>, radii: &[f64]) -
         .map_err(|e| e.to_string())
 }
 
-impl SteadyVisitor for Reconstruct {
-    type Output = Output;
-    fn visit<M: Model<f64>>(
+impl Reconstruct {
+    fn visit(
         &self,
-        solver: &mut Solver<f64, M>,
+        solver: &mut Solver<f64, PaperModel>,
         report: &RunReport<f64>,
     ) -> Result<Output, Error> {
         eprintln!(
@@ -458,7 +457,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 nu: o.nu,
                 method,
             };
-            let out = common::run(model, case, *severity, &o, &recon)?;
+            let (mut solver, report) = common::steady(model, case, *severity, &o)?;
+            let out = recon.visit(&mut solver, &report)?;
             let tag = |key: &str| {
                 if several {
                     format!("{model}_{case}_{key}")

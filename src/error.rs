@@ -253,6 +253,24 @@ pub enum Error {
         /// zero over j_{1,1}^2.
         margin: f64,
     },
+    /// A user's implementation of a physics trait disagrees with itself
+    /// (found by [`crate::physics::check`]).
+    #[error(
+        "{what} is inconsistent at z = {z} (argument {at}): {value:e}, but differences of \
+         the implementation give {expected:e}"
+    )]
+    InconsistentImplementation {
+        /// The method that disagrees.
+        what: &'static str,
+        /// Position.
+        z: f64,
+        /// The argument (area, or z for a geometry).
+        at: f64,
+        /// What the method returned.
+        value: f64,
+        /// What differences of the primary function give.
+        expected: f64,
+    },
     /// A configuration is incomplete or inconsistent.
     #[error("invalid configuration: {0}")]
     Configuration(String),

@@ -278,24 +278,33 @@ pub fn vessel(severity: f64, o: &Options) -> Result<PaperVessel, Error> {
     )
 }
 
-/// What to do with a solver once its steady state is reached.
-pub trait SteadyVisitor {
-    /// The result.
-    type Output;
-    /// Called with the converged solver and its report.
-    fn visit<M: Model<f64>>(
-        &self,
-        solver: &mut Solver<f64, M>,
-        report: &RunReport<f64>,
-    ) -> Result<Self::Output, Error>;
+/// The models the examples run: the shipped ones and the paper's
+/// "established" variant, chosen at run time.
+pub type PaperModel = AnyModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
+
+/// The model `name` ("classical", "extended", "extended-consistent" or
+/// "established") on the case of the given severity.
+pub fn model(name: &str, severity: f64, o: &Options) -> Result<PaperModel, Error> {
+    let v = vessel(severity, o)?;
+    if name == "established" {
+        let friction = v.friction_coefficient();
+        return Ok(AnyModel::Custom(std::sync::Arc::new(Established {
+            inner: ClassicalModel::new(v),
+            friction,
+        })));
+    }
+    Ok(name.parse::<ModelKind>()?.build(v))
 }
 
-fn solve<M: Model<f64>, V: SteadyVisitor>(
-    model: M,
+/// Runs `model` ("classical", "extended", "extended-consistent" or
+/// "established") on the case of the given severity to its steady state.
+pub fn steady(
+    model_name: &str,
     case: &str,
+    severity: f64,
     o: &Options,
-    visitor: &V,
-) -> Result<V::Output, Error> {
+) -> Result<(Solver<f64, PaperModel>, RunReport<f64>), Error> {
+    let model = model(model_name, severity, o)?;
     let name = model.name().to_string();
     let mut solver = SolverBuilder::new(model)
         .elements(o.elements)
@@ -329,39 +338,5 @@ fn solve<M: Model<f64>, V: SteadyVisitor>(
             report
         }
     };
-    visitor.visit(&mut solver, &report)
-}
-
-/// Runs `model` ("classical", "extended" or "established") on the case of
-/// the given severity to its steady state and hands the solver to `visitor`.
-pub fn run<V: SteadyVisitor>(
-    model: &str,
-    case: &str,
-    severity: f64,
-    o: &Options,
-    visitor: &V,
-) -> Result<V::Output, Error> {
-    let v = vessel(severity, o)?;
-    match model {
-        "classical" => solve(ClassicalModel::new(v), case, o, visitor),
-        "extended" => solve(ExtendedModel::new(v), case, o, visitor),
-        "extended-consistent" => solve(
-            ExtendedModel::new(v).with_wall_traction(WallTraction::Consistent),
-            case,
-            o,
-            visitor,
-        ),
-        _ => {
-            let friction = v.friction_coefficient();
-            solve(
-                Established {
-                    inner: ClassicalModel::new(v),
-                    friction,
-                },
-                case,
-                o,
-                visitor,
-            )
-        }
-    }
+    Ok((solver, report))
 }

@@ -87,6 +87,29 @@ impl<T: Real> Closure<T> for PowerLawProfile<T> {
     }
 }
 
+macro_rules! delegate_closure {
+    ($($pointer:ty),*) => {$(
+        impl<T: Real, C: Closure<T> + ?Sized> Closure<T> for $pointer {
+            fn alpha(&self) -> T {
+                (**self).alpha()
+            }
+            fn wall_shear_factor(&self) -> T {
+                (**self).wall_shear_factor()
+            }
+            fn profile(&self, xi: T) -> T {
+                (**self).profile(xi)
+            }
+            fn profile_moment(&self, xi: T) -> T {
+                (**self).profile_moment(xi)
+            }
+        }
+    )*};
+}
+
+// `&C`, `Box<C>` and `Arc<C>`, so that `Arc<dyn Closure<T> + Send + Sync>`
+// chooses a closure at run time.
+delegate_closure!(&C, Box<C>, std::sync::Arc<C>);
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,40 +1,134 @@
 //! Vessel geometry: the reference (unloaded) lumen radius R0(z) on [0, L].
 //!
-//! A [`Geometry`] gives R0, R0' and R0'' analytically; the models need all
-//! three (the extended model's Coriolis correction uses (R0')^2 and its
-//! derivative R0' R0'', the viscous pressure correction uses d^2/dz^2 ln R0).
-//! Positivity of R0 is checked where the solver samples it.
+//! A [`Geometry`] gives R0 and, when it can, R0' and R0'' analytically; the
+//! models need all three (the extended model's Coriolis correction uses
+//! (R0')^2 and its derivative R0' R0'', the viscous pressure correction uses
+//! d^2/dz^2 ln R0). A geometry that gives only R0 gets fourth-order finite
+//! differences inside [0, L] ([`radius_derivatives_by_differences`]).
+//! Positivity of R0 is checked where the solver samples it; a user's
+//! analytic derivatives can be checked against differences with
+//! [`crate::physics::check::check_geometry`].
 
 use crate::Real;
 use crate::error::{ParameterError, check};
 use crate::numerics::spline::CubicSpline;
 
-/// Reference radius R0(z) of a vessel of length L, with analytic derivatives.
+/// Reference radius R0(z) of a vessel of length L, with its derivatives.
+///
+/// Only `length` and `radius` are required; the derivatives default to
+/// fourth-order differences that sample R0 inside [0, L] only (one-sided
+/// near the ends; see [`radius_derivatives_by_differences`]).
+/// Give them analytically when you can: they are exact and cheaper.
+///
+/// ```
+/// use bloodflow1d::physics::geometry::Geometry;
+/// struct Bulge;
+/// impl Geometry<f64> for Bulge {
+///     fn length(&self) -> f64 { 2.0 }
+///     fn radius(&self, z: f64) -> f64 { 0.3 + 0.1 * (std::f64::consts::PI * z).sin() }
+/// }
+/// let exact = 0.1 * std::f64::consts::PI * (std::f64::consts::PI * 0.0).cos();
+/// assert!((Bulge.radius_derivative(0.0) - exact).abs() < 1e-8);
+/// ```
 pub trait Geometry<T: Real> {
     /// Vessel length L (z runs over [0, L]).
     fn length(&self) -> T;
     /// Reference radius R0(z).
     fn radius(&self, z: T) -> T;
-    /// dR0/dz.
-    fn radius_derivative(&self, z: T) -> T;
-    /// d^2 R0/dz^2.
-    fn radius_second_derivative(&self, z: T) -> T;
+    /// dR0/dz (default: differences, see the trait docs).
+    fn radius_derivative(&self, z: T) -> T {
+        radius_derivatives_by_differences(self, z).0
+    }
+    /// d^2 R0/dz^2 (default: differences, see the trait docs).
+    fn radius_second_derivative(&self, z: T) -> T {
+        radius_derivatives_by_differences(self, z).1
+    }
 }
 
-impl<T: Real, G: Geometry<T> + ?Sized> Geometry<T> for &G {
-    fn length(&self) -> T {
-        (**self).length()
-    }
-    fn radius(&self, z: T) -> T {
-        (**self).radius(z)
-    }
-    fn radius_derivative(&self, z: T) -> T {
-        (**self).radius_derivative(z)
-    }
-    fn radius_second_derivative(&self, z: T) -> T {
-        (**self).radius_second_derivative(z)
+/// (R0', R0'') at z by fourth-order differences of R0 that sample only
+/// [0, L]: central stencils inside, one-sided ones within two steps of an
+/// end. The steps, ε^(1/4) L for R0' and 3 ε^(1/4) L for R0'' (1.2e-4 L and
+/// 3.7e-4 L in f64), are smaller than the ones that would balance
+/// truncation against rounding for a feature as long as the vessel, so that
+/// a stenosis a twentieth of the vessel long is still resolved (rounding
+/// then costs about 1e-12 relative).
+pub fn radius_derivatives_by_differences<T: Real, G: Geometry<T> + ?Sized>(
+    geometry: &G,
+    z: T,
+) -> (T, T) {
+    let h = geometry.length() * T::of(T::epsilon().as_f64().powf(0.25));
+    (
+        radius_difference(geometry, z, h, false),
+        radius_difference(geometry, z, h * T::of(3.0), true),
+    )
+}
+
+/// The fourth-order difference estimate of R0' (or R0'' if `second`) at z
+/// with step h, sampling only [0, L].
+pub(crate) fn radius_difference<T: Real, G: Geometry<T> + ?Sized>(
+    geometry: &G,
+    z: T,
+    h: T,
+    second: bool,
+) -> T {
+    let l = geometry.length();
+    let r = |x: T| geometry.radius(x);
+    {
+        let twelve = T::of(12.0);
+        let inside = z - h * T::of(2.0) >= T::zero() && z + h * T::of(2.0) <= l;
+        if inside {
+            let (m2, m1, p1, p2) = (r(z - h - h), r(z - h), r(z + h), r(z + h + h));
+            if second {
+                (-m2 + T::of(16.0) * (m1 + p1) - T::of(30.0) * r(z) - p2) / (twelve * h * h)
+            } else {
+                (m2 - T::of(8.0) * m1 + T::of(8.0) * p1 - p2) / (twelve * h)
+            }
+        } else {
+            // one-sided, into the vessel: s = +1 from the left end, -1 from the right
+            let s = if z - h * T::of(2.0) < T::zero() {
+                h
+            } else {
+                -h
+            };
+            let f = |k: f64| r(z + s * T::of(k));
+            if second {
+                (T::of(45.0) * f(0.0) - T::of(154.0) * f(1.0) + T::of(214.0) * f(2.0)
+                    - T::of(156.0) * f(3.0)
+                    + T::of(61.0) * f(4.0)
+                    - T::of(10.0) * f(5.0))
+                    / (twelve * h * h)
+            } else {
+                (-T::of(25.0) * f(0.0) + T::of(48.0) * f(1.0) - T::of(36.0) * f(2.0)
+                    + T::of(16.0) * f(3.0)
+                    - T::of(3.0) * f(4.0))
+                    / (twelve * s)
+            }
+        }
     }
 }
+
+macro_rules! delegate_geometry {
+    ($($pointer:ty),*) => {$(
+        impl<T: Real, G: Geometry<T> + ?Sized> Geometry<T> for $pointer {
+            fn length(&self) -> T {
+                (**self).length()
+            }
+            fn radius(&self, z: T) -> T {
+                (**self).radius(z)
+            }
+            fn radius_derivative(&self, z: T) -> T {
+                (**self).radius_derivative(z)
+            }
+            fn radius_second_derivative(&self, z: T) -> T {
+                (**self).radius_second_derivative(z)
+            }
+        }
+    )*};
+}
+
+// `&G`, `Box<G>` and `Arc<G>`, so that `Arc<dyn Geometry<T> + Send + Sync>`
+// chooses a geometry at run time.
+delegate_geometry!(&G, Box<G>, std::sync::Arc<G>);
 
 fn check_length<T: Real>(length: T) -> Result<T, ParameterError> {
     check("length", length, "a positive, finite length", |l| {

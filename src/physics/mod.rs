@@ -7,7 +7,9 @@
 //! interface ([`crate::numerics::law`]) that the models implement, and
 //! [`crate::numerics::ends::Side`].
 
+pub mod any_model;
 pub mod characteristics;
+pub mod check;
 pub mod closure;
 pub mod fluid;
 pub mod geometry;

@@ -89,12 +89,7 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> Vessel<T, G, W, C> {
 
     /// Precomputes the data at z.
     pub fn point(&self, z: T) -> VesselPoint<T, W::Point> {
-        let geometry = GeometryPoint {
-            z,
-            radius: self.geometry.radius(z),
-            radius_derivative: self.geometry.radius_derivative(z),
-            radius_second_derivative: self.geometry.radius_second_derivative(z),
-        };
+        let geometry = GeometryPoint::of(&self.geometry, z);
         let r = geometry.radius;
         let d1 = geometry.radius_derivative;
         let d2 = geometry.radius_second_derivative;

@@ -30,6 +30,18 @@ pub struct GeometryPoint<T> {
     pub radius_second_derivative: T,
 }
 
+impl<T: Real> GeometryPoint<T> {
+    /// The geometry at z.
+    pub fn of<G: crate::physics::geometry::Geometry<T> + ?Sized>(geometry: &G, z: T) -> Self {
+        Self {
+            z,
+            radius: geometry.radius(z),
+            radius_derivative: geometry.radius_derivative(z),
+            radius_second_derivative: geometry.radius_second_derivative(z),
+        }
+    }
+}
+
 /// An elastic tube law p1(A, z).
 pub trait WallLaw<T: Real> {
     /// Wall data precomputed at one location.
