@@ -207,3 +207,30 @@ fn a_wrong_geometric_source_is_named() {
         other => panic!("expected an inconsistency, got {other}"),
     }
 }
+
+type Extended = ExtendedModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
+
+/// 200 steps, then the Newton steady state, with the given flux.
+fn solved<F: NumericalFlux<f64, Extended>>(flux: F) -> (Vec<f64>, usize) {
+    let mut s = SolverBuilder::new(ExtendedModel::new(vessel()))
+        .elements(30)
+        .degree(2)
+        .numerical_flux(flux)
+        .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
+        .outlet(BoundaryCondition::pressure(0.0))
+        .build()
+        .unwrap();
+    s.advance_steps(200).unwrap();
+    let newton = SteadySolver::default().solve(&mut s).unwrap();
+    (s.coefficients().to_vec(), newton.iterations)
+}
+
+#[test]
+fn a_numerical_flux_chosen_at_run_time_matches_bitwise() {
+    type Boxed = Box<dyn NumericalFlux<f64, Extended>>;
+    assert_eq!(solved(Box::new(Hll) as Boxed), solved(Hll));
+    assert_eq!(
+        solved(Box::new(LocalLaxFriedrichs) as Boxed),
+        solved(LocalLaxFriedrichs)
+    );
+}

@@ -102,7 +102,7 @@ impl<T, L, F, S> DgOperator<T, L, F, S>
 where
     T: Real,
     L: BalanceLaw<T>,
-    F: NumericalFlux<T>,
+    F: NumericalFlux<T, L>,
     S: SourceDiscretization<T, L>,
 {
     /// Assembles the operator: precomputes the law's coefficients at every
@@ -765,7 +765,7 @@ impl<T, L, F, S> pulp::WithSimd for TraceKernel<'_, T, L, F, S>
 where
     T: Real,
     L: BalanceLaw<T>,
-    F: NumericalFlux<T>,
+    F: NumericalFlux<T, L>,
     S: SourceDiscretization<T, L>,
 {
     type Output = Result<(State<T>, State<T>), NumericsError>;
@@ -798,7 +798,7 @@ impl<T, L, F, S> pulp::WithSimd for FinishKernel<'_, T, L, F, S>
 where
     T: Real,
     L: BalanceLaw<T>,
-    F: NumericalFlux<T>,
+    F: NumericalFlux<T, L>,
     S: SourceDiscretization<T, L>,
 {
     type Output = Result<T, NumericsError>;

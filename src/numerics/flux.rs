@@ -8,20 +8,17 @@ use crate::Real;
 use crate::numerics::law::{BalanceLaw, State, difference_step};
 use nalgebra::Matrix2;
 
-/// A numerical flux for a two-component balance law.
-pub trait NumericalFlux<T: Real> {
+/// A numerical flux for a two-component balance law `L`.
+///
+/// The trait is generic over the law (not its methods), so that it is
+/// object-safe: `Box<dyn NumericalFlux<T, L>>` chooses a flux at run time.
+pub trait NumericalFlux<T: Real, L: BalanceLaw<T>> {
     /// Name used in output.
     fn name(&self) -> &str;
 
     /// F*(u_L, u_R) at an interface with coefficients `p`, and the largest
     /// wave speed |λ| seen there (used for the CFL condition).
-    fn flux<L: BalanceLaw<T>>(
-        &self,
-        law: &L,
-        left: &State<T>,
-        right: &State<T>,
-        p: &L::Point,
-    ) -> (State<T>, T);
+    fn flux(&self, law: &L, left: &State<T>, right: &State<T>, p: &L::Point) -> (State<T>, T);
 
     /// F* and the largest wave speed at many interfaces at once:
     /// `flux[i]`, `speed[i]` for the traces `left[i]`, `right[i]` at `p[i]`
@@ -30,7 +27,7 @@ pub trait NumericalFlux<T: Real> {
     /// arithmetic runs in one loop the compiler can vectorise. The default
     /// loops over [`NumericalFlux::flux`].
     #[inline(always)]
-    fn flux_batch<L: BalanceLaw<T>>(
+    fn flux_batch(
         &self,
         law: &L,
         left: &[State<T>],
@@ -48,7 +45,7 @@ pub trait NumericalFlux<T: Real> {
 
     /// (∂F*/∂u_L, ∂F*/∂u_R) for Newton's method. The default uses central
     /// differences; [`LocalLaxFriedrichs`] overrides it analytically.
-    fn flux_jacobian<L: BalanceLaw<T>>(
+    fn flux_jacobian(
         &self,
         law: &L,
         left: &State<T>,
@@ -78,6 +75,45 @@ pub trait NumericalFlux<T: Real> {
     }
 }
 
+macro_rules! delegate_flux {
+    ($($pointer:ty),*) => {$(
+        impl<T: Real, L: BalanceLaw<T>, F: NumericalFlux<T, L> + ?Sized> NumericalFlux<T, L> for $pointer {
+            fn name(&self) -> &str {
+                (**self).name()
+            }
+            #[inline]
+            fn flux(&self, law: &L, left: &State<T>, right: &State<T>, p: &L::Point) -> (State<T>, T) {
+                (**self).flux(law, left, right, p)
+            }
+            #[inline(always)]
+            fn flux_batch(
+                &self,
+                law: &L,
+                left: &[State<T>],
+                right: &[State<T>],
+                p: &[L::Point],
+                flux: &mut [State<T>],
+                speed: &mut [T],
+            ) {
+                (**self).flux_batch(law, left, right, p, flux, speed)
+            }
+            fn flux_jacobian(
+                &self,
+                law: &L,
+                left: &State<T>,
+                right: &State<T>,
+                p: &L::Point,
+            ) -> (Matrix2<T>, Matrix2<T>) {
+                (**self).flux_jacobian(law, left, right, p)
+            }
+        }
+    )*};
+}
+
+// `&F` and `Box<F>`, so that `Box<dyn NumericalFlux<T, L>>` chooses a flux
+// at run time (one virtual call per batch of interfaces).
+delegate_flux!(&F, Box<F>);
+
 /// Local Lax–Friedrichs (Rusanov) flux, the paper's choice:
 ///
 /// F* = {F} - (s/2) (u_R - u_L),  s = max(|λ±(u_L)|, |λ±(u_R)|).
@@ -96,19 +132,13 @@ pub trait NumericalFlux<T: Real> {
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct LocalLaxFriedrichs;
 
-impl<T: Real> NumericalFlux<T> for LocalLaxFriedrichs {
+impl<T: Real, L: BalanceLaw<T>> NumericalFlux<T, L> for LocalLaxFriedrichs {
     fn name(&self) -> &str {
         "local-lax-friedrichs"
     }
 
     #[inline]
-    fn flux<L: BalanceLaw<T>>(
-        &self,
-        law: &L,
-        left: &State<T>,
-        right: &State<T>,
-        p: &L::Point,
-    ) -> (State<T>, T) {
+    fn flux(&self, law: &L, left: &State<T>, right: &State<T>, p: &L::Point) -> (State<T>, T) {
         let (fl, [a, b]) = law.flux_and_eigenvalues(left, p);
         let (fr, [c, d]) = law.flux_and_eigenvalues(right, p);
         let s = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
@@ -119,7 +149,7 @@ impl<T: Real> NumericalFlux<T> for LocalLaxFriedrichs {
     /// ½ (J(u_L) + s I) - ½ (u_R - u_L) ∇_L s and ½ (J(u_R) - s I) -
     /// ½ (u_R - u_L) ∇_R s, where ∇ s is the gradient of the eigenvalue that
     /// attains the maximum (by central differences of the eigenvalues).
-    fn flux_jacobian<L: BalanceLaw<T>>(
+    fn flux_jacobian(
         &self,
         law: &L,
         left: &State<T>,
@@ -166,19 +196,13 @@ impl<T: Real> NumericalFlux<T> for LocalLaxFriedrichs {
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Hll;
 
-impl<T: Real> NumericalFlux<T> for Hll {
+impl<T: Real, L: BalanceLaw<T>> NumericalFlux<T, L> for Hll {
     fn name(&self) -> &str {
         "hll"
     }
 
     #[inline]
-    fn flux<L: BalanceLaw<T>>(
-        &self,
-        law: &L,
-        left: &State<T>,
-        right: &State<T>,
-        p: &L::Point,
-    ) -> (State<T>, T) {
+    fn flux(&self, law: &L, left: &State<T>, right: &State<T>, p: &L::Point) -> (State<T>, T) {
         let [a, b] = law.eigenvalues(left, p);
         let [c, d] = law.eigenvalues(right, p);
         let sl = a.min(c);

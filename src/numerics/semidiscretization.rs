@@ -70,7 +70,7 @@ impl<T, L, F, S, E> DgSemidiscretization<T, L, F, S, E>
 where
     T: Real,
     L: BalanceLaw<T>,
-    F: NumericalFlux<T>,
+    F: NumericalFlux<T, L>,
     S: SourceDiscretization<T, L>,
     E: EndCondition<T, L>,
 {
@@ -278,7 +278,7 @@ fn end_response<T, L, F, S, E>(
 where
     T: Real,
     L: BalanceLaw<T>,
-    F: NumericalFlux<T>,
+    F: NumericalFlux<T, L>,
     S: SourceDiscretization<T, L>,
     E: EndCondition<T, L>,
 {
@@ -293,7 +293,7 @@ impl<T, L, F, S, E> SemiDiscretization<T> for DgSemidiscretization<T, L, F, S, E
 where
     T: Real,
     L: BalanceLaw<T>,
-    F: NumericalFlux<T>,
+    F: NumericalFlux<T, L>,
     S: SourceDiscretization<T, L>,
     E: EndCondition<T, L>,
 {
@@ -354,7 +354,7 @@ impl<T, L, F, S, E> SteadyProblem<T> for DgSemidiscretization<T, L, F, S, E>
 where
     T: Real,
     L: BalanceLaw<T>,
-    F: NumericalFlux<T>,
+    F: NumericalFlux<T, L>,
     S: SourceDiscretization<T, L>,
     E: EndCondition<T, L>,
 {

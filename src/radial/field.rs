@@ -1,8 +1,6 @@
 //! A 2D velocity field sampled from a reconstruction, with CSV and VTK
 //! output.
 
-use std::io::Write;
-
 use super::{Reconstruction, Section};
 use crate::Real;
 use crate::error::{Error, ParameterError};
@@ -157,54 +155,50 @@ impl<T: Real> RadialField<T> {
         Ok((field, gaps))
     }
 
+    /// z of every grid point, radial index fastest.
+    fn point_z(&self) -> Vec<T> {
+        self.z
+            .iter()
+            .flat_map(|&z| std::iter::repeat_n(z, self.nr))
+            .collect()
+    }
+
     /// Writes CSV with header `z,r,u_z,u_r`, one row per grid point.
     pub fn write_csv(&self, path: impl AsRef<std::path::Path>) -> Result<(), Error> {
-        let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
-        writeln!(out, "z,r,u_z,u_r")?;
-        for i in 0..self.nz {
-            for j in 0..self.nr {
-                let k = i * self.nr + j;
-                writeln!(
-                    out,
-                    "{:e},{:e},{:e},{:e}",
-                    self.z[i], self.r[k], self.axial[k], self.radial[k]
-                )?;
-            }
-        }
-        out.flush()?;
-        Ok(())
+        crate::io::csv::write_columns(
+            path,
+            &["z", "r", "u_z", "u_r"],
+            &[&self.point_z(), &self.r, &self.axial, &self.radial],
+        )
     }
 
     /// Writes a legacy-VTK ASCII structured grid (opens in ParaView): points
     /// (z, r, 0) with the radial index fastest (DIMENSIONS nr nz 1), point
     /// data `velocity` = (u_z, u_r, 0) and `pressure`.
     pub fn write_vtk(&self, path: impl AsRef<std::path::Path>) -> Result<(), Error> {
-        let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
-        let n = self.nz * self.nr;
-        writeln!(out, "# vtk DataFile Version 3.0")?;
-        writeln!(out, "bloodflow1d radial reconstruction (x = z, y = r)")?;
-        writeln!(out, "ASCII")?;
-        writeln!(out, "DATASET STRUCTURED_GRID")?;
-        writeln!(out, "DIMENSIONS {} {} 1", self.nr, self.nz)?;
-        writeln!(out, "POINTS {n} double")?;
-        for i in 0..self.nz {
-            for j in 0..self.nr {
-                writeln!(out, "{:e} {:e} 0", self.z[i], self.r[i * self.nr + j])?;
-            }
+        let points: Vec<(T, T)> = self
+            .point_z()
+            .into_iter()
+            .zip(self.r.iter().copied())
+            .collect();
+        let velocity: Vec<(T, T)> = self
+            .axial
+            .iter()
+            .copied()
+            .zip(self.radial.iter().copied())
+            .collect();
+        let pressure: Vec<T> = self
+            .pressure
+            .iter()
+            .flat_map(|&p| std::iter::repeat_n(p, self.nr))
+            .collect();
+        crate::io::vtk::StructuredGrid {
+            title: "bloodflow1d radial reconstruction (x = z, y = r)",
+            dimensions: (self.nr, self.nz),
+            points: &points,
+            vectors: &[("velocity", &velocity)],
+            scalars: &[("pressure", &pressure)],
         }
-        writeln!(out, "POINT_DATA {n}")?;
-        writeln!(out, "VECTORS velocity double")?;
-        for k in 0..n {
-            writeln!(out, "{:e} {:e} 0", self.axial[k], self.radial[k])?;
-        }
-        writeln!(out, "SCALARS pressure double 1")?;
-        writeln!(out, "LOOKUP_TABLE default")?;
-        for i in 0..self.nz {
-            for _ in 0..self.nr {
-                writeln!(out, "{:e}", self.pressure[i])?;
-            }
-        }
-        out.flush()?;
-        Ok(())
+        .write(path)
     }
 }

@@ -128,7 +128,7 @@ impl<T: Real, M: Model<T>> SolverBuilder<T, M> {
     }
 }
 
-impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>>
+impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>>
     SolverBuilder<T, M, F, S>
 {
     /// Number of uniform elements N >= 1 (default 100).
@@ -201,7 +201,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>>
     }
 
     /// Replaces the numerical flux.
-    pub fn numerical_flux<G: NumericalFlux<T>>(self, flux: G) -> SolverBuilder<T, M, G, S> {
+    pub fn numerical_flux<G: NumericalFlux<T, M>>(self, flux: G) -> SolverBuilder<T, M, G, S> {
         SolverBuilder {
             model: self.model,
             flux,
@@ -337,7 +337,7 @@ fn project_initial<T, M, F, S>(
 where
     T: Real,
     M: Model<T>,
-    F: NumericalFlux<T>,
+    F: NumericalFlux<T, M>,
     S: SourceDiscretization<T, M>,
 {
     let e_ref = op.reference_element();

@@ -58,7 +58,9 @@ pub struct Solver<T: Real, M: Model<T>, F = LocalLaxFriedrichs, S = Pointwise> {
     probes: Vec<TimeSeries<T>>,
 }
 
-impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>> Solver<T, M, F, S> {
+impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>>
+    Solver<T, M, F, S>
+{
     /// Current time.
     pub fn time(&self) -> T {
         self.clock.time()

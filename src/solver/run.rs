@@ -16,7 +16,9 @@ use crate::solver::observer::{Observer, Progress, StopReason};
 use crate::solver::probe::{Probe, TimeSeries};
 use crate::solver::report::{PeriodicCriterion, RunReport, SteadyCriterion};
 
-impl<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>> Solver<T, M, F, S> {
+impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>>
+    Solver<T, M, F, S>
+{
     /// Installs a stage hook (e.g. a limiter), run after every RK stage.
     pub fn set_stage_hook(&mut self, hook: Box<dyn StageHook<T> + Send>) {
         self.hook = Some(hook);

@@ -15,7 +15,7 @@ impl SteadySolver {
     /// smallest residual) and the error carries the residual history. Any
     /// source discretisation that provides its Jacobian
     /// ([`SourceDiscretization::source_jacobian`]) is accepted.
-    pub fn solve<T: Real, M: Model<T>, F: NumericalFlux<T>, S: SourceDiscretization<T, M>>(
+    pub fn solve<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>>(
         &self,
         solver: &mut Solver<T, M, F, S>,
     ) -> Result<NewtonReport, Error> {
