@@ -265,3 +265,43 @@ fn inflow_tables_are_read_and_interpolated_periodically() {
     let missing = PeriodicSpline::<f64>::read("tests/data/openbf/no_such_file.dat");
     assert!(matches!(missing, Err(Error::Io(_))));
 }
+
+#[test]
+fn steady_newton_with_a_resistance_satisfies_its_relation() {
+    let (r, p_out, q) = (2100.0, 30.0, 5.0);
+    let mut s = SolverBuilder::new(model(true))
+        .elements(10)
+        .degree(2)
+        .inlet(BoundaryCondition::flow(q))
+        .outlet(Resistance::new(r, p_out).unwrap())
+        .build()
+        .unwrap();
+    SteadySolver::with_tolerance(1e-12)
+        .unwrap()
+        .solve(&mut s)
+        .unwrap();
+    let end = s.end_sample(Side::Right).unwrap();
+    assert!((end.flow / q - 1.0).abs() < 1e-10);
+    assert!((end.pressure / (p_out + r * q) - 1.0).abs() < 1e-10);
+}
+
+#[test]
+fn probes_record_every_nth_step_and_write_csv() {
+    let mut s = windkessel_solver(1e-4);
+    s.add_probe("mid", 5.0, 3).unwrap();
+    s.advance_steps(30).unwrap();
+    let series = &s.probes()[0];
+    // the initial sample, then steps 3, 6, ..., 30
+    assert_eq!(series.t.len(), 11);
+    assert!((series.t[10] - 30.0e-4).abs() < 1e-15);
+    let here = s.evaluate(5.0).unwrap();
+    assert_eq!(series.pressure[10], here.pressure);
+    assert_eq!(series.flow[10], here.flow);
+    let path = std::env::temp_dir().join("bloodflow1d-test-probe.csv");
+    series.write_csv(&path).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.starts_with("t,p,Q,A,U\n"));
+    assert_eq!(text.lines().count(), 12);
+    assert!(s.add_probe("outside", 10.5, 1).is_err());
+    assert!(s.add_probe("never", 1.0, 0).is_err());
+}

@@ -3,11 +3,13 @@
 //! call converges with its defaults on the meshes a user would pick; a
 //! vessel with zero inflow reaches its steady state; it agrees with the
 //! time-marched steady state; a failed solve keeps the best state and
-//! reports the residual history.
+//! reports the residual history; any source discretisation with a Jacobian
+//! is accepted, one without is refused with a typed error.
 
 mod common;
 
 use bloodflow1d::numerics::newton::SteadyProblem;
+use bloodflow1d::numerics::source::{Forced, Pointwise, QuadratureData, SourceDiscretization};
 use bloodflow1d::numerics::time::SemiDiscretization;
 use bloodflow1d::prelude::*;
 
@@ -226,4 +228,49 @@ fn newton_reports_non_convergence_and_keeps_the_best_state() {
     assert!(
         matches!(bad.solve(&mut s), Err(Error::Parameter(p)) if p.parameter == "round_off_factor")
     );
+}
+
+/// A source discretisation without a Jacobian, and a forced one whose
+/// Jacobian is the inner one's.
+struct NoJacobian;
+
+impl<L: BalanceLaw<f64>> SourceDiscretization<f64, L> for NoJacobian {
+    fn sources(&self, law: &L, d: &QuadratureData<'_, f64, L::Point>, out: &mut [State<f64>]) {
+        Pointwise.sources(law, d, out)
+    }
+}
+
+#[test]
+fn newton_takes_any_source_discretisation_with_a_jacobian() {
+    let build = |init| solver(20, 2, init);
+    let mut plain = build(InitialCondition::UniformFlow(2.0));
+    SteadySolver::default().solve(&mut plain).unwrap();
+    // a zero forcing: the same discrete problem through `Forced`
+    let forced = |law: Extended| {
+        SolverBuilder::new(law)
+            .elements(20)
+            .degree(2)
+            .source_discretization(Forced::new(Pointwise, |_z: f64, _t: f64| {
+                State::new(0.0, 0.0)
+            }))
+            .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
+            .outlet(BoundaryCondition::pressure(0.0))
+            .initial_condition(InitialCondition::UniformFlow(2.0))
+            .build()
+            .unwrap()
+    };
+    let mut s = forced(plain.model().clone());
+    SteadySolver::default().solve(&mut s).unwrap();
+    assert_eq!(s.coefficients(), plain.coefficients());
+
+    let mut none = SolverBuilder::new(plain.model().clone())
+        .elements(20)
+        .degree(2)
+        .source_discretization(NoJacobian)
+        .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
+        .outlet(BoundaryCondition::pressure(0.0))
+        .build()
+        .unwrap();
+    let err = SteadySolver::default().solve(&mut none).unwrap_err();
+    assert!(err.to_string().contains("no Jacobian"), "{err}");
 }

@@ -21,6 +21,9 @@
 //! ([`Solver::sections`](crate::solver::Solver::sections)). Nothing here
 //! depends on units, except [`PaperCodeReconstruction`], which reproduces a
 //! code written for CGS.
+//!
+//! May import: the scalar, [`crate::error`], [`crate::physics`] and
+//! [`crate::io`].
 
 pub mod field;
 pub mod kinematic;
