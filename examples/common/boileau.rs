@@ -63,7 +63,10 @@ pub const CCA: Case = Case {
     viscosity: 4.0e-3,
     zeta: 2.0,
     windkessel: Some((2.4875e8, 1.8697e9, 1.7529e-10)),
-    inflow_file: Some("tests/data/openbf/cca_inlet.dat"),
+    inflow_file: Some(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/openbf/cca_inlet.dat"
+    )),
 };
 
 pub const UTA: Case = Case {
@@ -77,7 +80,10 @@ pub const UTA: Case = Case {
     viscosity: 4.0e-3,
     zeta: 9.0,
     windkessel: Some((1.1752e7, 1.1167e8, 1.0163e-8)),
-    inflow_file: Some("tests/data/openbf/uta_inlet.dat"),
+    inflow_file: Some(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/openbf/uta_inlet.dat"
+    )),
 };
 
 /// Peak inflow of the single pulse, m³/s.
