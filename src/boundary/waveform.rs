@@ -198,7 +198,7 @@ impl<T: Real> PeriodicSpline<T> {
     pub fn read(path: impl AsRef<std::path::Path>) -> Result<Self, Error> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path)?;
-        let (mut t, mut y) = (Vec::new(), Vec::new());
+        let (mut t, mut y, mut lines) = (Vec::new(), Vec::new(), Vec::new());
         let bad = |line: usize, reason: String| Error::InvalidInput {
             path: path.display().to_string(),
             line,
@@ -223,6 +223,19 @@ impl<T: Real> PeriodicSpline<T> {
             };
             t.push(T::of(parse(cols[0])?));
             y.push(T::of(parse(cols[1])?));
+            lines.push(line_no);
+        }
+        if let Some(i) = t.windows(2).position(|w| w[1] <= w[0]) {
+            return Err(bad(
+                lines[i + 1],
+                format!(
+                    "time {:e} is not after the previous sample's {:e} (line {}): the times \
+                     must increase strictly",
+                    t[i + 1].as_f64(),
+                    t[i].as_f64(),
+                    lines[i]
+                ),
+            ));
         }
         Self::new(&t, &y).map_err(|e| bad(0, e.to_string()))
     }
@@ -395,6 +408,19 @@ mod tests {
         let dt = s.period() / n as f64;
         let trapezoid: f64 = (0..n).map(|k| s.at(k as f64 * dt)).sum::<f64>() * dt / s.period();
         assert!((s.mean() - trapezoid).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_file_with_times_out_of_order_is_refused_at_its_line() {
+        let path = std::env::temp_dir().join("bloodflow1d-test-unordered.dat");
+        std::fs::write(&path, "# t Q\n0.0 1.0\n0.2 2.0\n\n0.1 3.0\n0.4 1.0\n").unwrap();
+        match PeriodicSpline::<f64>::read(&path) {
+            Err(Error::InvalidInput { line, reason, .. }) => {
+                assert_eq!(line, 5, "{reason}");
+                assert!(reason.contains("line 3"), "{reason}");
+            }
+            other => panic!("expected an input error, got {other:?}"),
+        }
     }
 
     #[test]
