@@ -132,6 +132,22 @@ pub enum NumericsError {
         /// What went wrong there.
         source: Box<NumericsError>,
     },
+    /// The well-balanced scheme found no steady state of the law's family
+    /// with an element's mean
+    /// ([`crate::numerics::well_balanced`]).
+    #[error(
+        "no steady state fits the element at z = {z}, t = {t} (element mean {mean:?}): {reason}"
+    )]
+    Equilibrium {
+        /// Stage time.
+        t: f64,
+        /// The element's middle.
+        z: f64,
+        /// The element mean of the two conserved variables.
+        mean: [f64; 2],
+        /// What failed.
+        reason: String,
+    },
     /// The coupling conditions at a junction of domains could not be
     /// solved.
     #[error(
@@ -344,6 +360,26 @@ pub enum Error {
         /// Why the solve failed.
         reason: String,
     },
+    /// The well-balanced scheme could not fit a state at rest to an element
+    /// (the element's mean is far from any: a state that left the
+    /// physical range, often from too long a time step or inconsistent
+    /// units).
+    #[error(
+        "well-balanced scheme: no state at rest fits the element at z = {z}, t = {t} \
+         (mean A = {area}, Q = {flow}): {reason}; check the time step, the mesh and the units"
+    )]
+    EquilibriumFit {
+        /// Stage time.
+        t: f64,
+        /// The element's middle.
+        z: f64,
+        /// Element mean of A.
+        area: f64,
+        /// Element mean of Q.
+        flow: f64,
+        /// What failed.
+        reason: String,
+    },
     /// A configuration is incomplete or inconsistent.
     #[error("invalid configuration: {0}")]
     Configuration(String),
@@ -366,6 +402,13 @@ impl From<NumericsError> for Error {
                 Error::InvalidTimeStep { t, dt, max_speed }
             }
             e @ NumericsError::NoSourceJacobian => Error::Configuration(e.to_string()),
+            NumericsError::Equilibrium { t, z, mean, reason } => Error::EquilibriumFit {
+                t,
+                z,
+                area: mean[0],
+                flow: mean[1],
+                reason,
+            },
             NumericsError::InDomain { domain, source } => Error::InVessel {
                 vessel: format!("#{domain}"),
                 source: Box::new(Error::from(*source)),

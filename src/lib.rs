@@ -43,6 +43,7 @@ pub mod prelude {
     pub use crate::numerics::law::{BalanceLaw, State};
     pub use crate::numerics::newton::{NewtonReport, SteadySolver};
     pub use crate::numerics::time::{ClassicalRk4, ForwardEuler, SspRk2, SspRk3};
+    pub use crate::numerics::well_balanced::Scheme;
     pub use crate::physics::any_model::{AnyModel, ModelKind};
     pub use crate::physics::closure::{Closure, PowerLawProfile};
     pub use crate::physics::fluid::Fluid;

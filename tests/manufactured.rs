@@ -155,6 +155,25 @@ fn errors<M: Model<f64>>(
     degree: usize,
     quadrature_points: Option<usize>,
 ) -> [f64; 2] {
+    errors_with(
+        model,
+        case,
+        elements,
+        degree,
+        quadrature_points,
+        Scheme::Plain,
+    )
+}
+
+/// [`errors`] with a choice of the space discretisation.
+fn errors_with<M: Model<f64>>(
+    model: M,
+    case: Case,
+    elements: usize,
+    degree: usize,
+    quadrature_points: Option<usize>,
+    scheme: Scheme,
+) -> [f64; 2] {
     let Case { exact, forcing } = case;
     let exact_state = move |z: f64, t: f64| {
         let [a, q] = exact(z, t);
@@ -165,6 +184,7 @@ fn errors<M: Model<f64>>(
         State::new(f0, f1)
     });
     let builder = SolverBuilder::new(model)
+        .scheme(scheme)
         .elements(elements)
         .degree(degree)
         .cfl(0.4)
@@ -217,9 +237,21 @@ fn check_order<M: Model<f64>>(
     degree: usize,
     meshes: &[usize],
 ) {
+    check_order_with(name, make, case, degree, meshes, Scheme::Plain);
+}
+
+/// [`check_order`] with a choice of the space discretisation.
+fn check_order_with<M: Model<f64>>(
+    name: &str,
+    make: impl Fn() -> M,
+    case: Case,
+    degree: usize,
+    meshes: &[usize],
+    scheme: Scheme,
+) {
     let errs: Vec<[f64; 2]> = meshes
         .iter()
-        .map(|&n| errors(make(), case, n, degree, None))
+        .map(|&n| errors_with(make(), case, n, degree, None, scheme))
         .collect();
     for i in 1..meshes.len() {
         let ratio = meshes[i] as f64 / meshes[i - 1] as f64;
@@ -267,6 +299,30 @@ fn extended_model_converges_at_order_k_plus_one() {
             STENOSIS_EXTENDED,
             k,
             MESHES[k - 1],
+        );
+    }
+}
+
+/// The well-balanced scheme (issue 12) keeps order k + 1 for both models
+/// on the manufactured stenosis, whose solution is far from rest.
+#[test]
+fn the_well_balanced_scheme_keeps_the_convergence_order() {
+    for k in 1..=3 {
+        check_order_with(
+            "classical well-balanced",
+            || ClassicalModel::new(vessel()),
+            STENOSIS_CLASSICAL,
+            k,
+            MESHES[k - 1],
+            Scheme::WellBalanced,
+        );
+        check_order_with(
+            "extended well-balanced",
+            || ExtendedModel::new(vessel()),
+            STENOSIS_EXTENDED,
+            k,
+            MESHES[k - 1],
+            Scheme::WellBalanced,
         );
     }
 }

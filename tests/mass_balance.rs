@@ -12,9 +12,14 @@ use bloodflow1d::prelude::*;
 use common::cases::stenosis;
 
 fn check<M: Model<f64>>(model: M) {
+    check_with(model, Scheme::Plain);
+}
+
+fn check_with<M: Model<f64>>(model: M, scheme: Scheme) {
     let length = model.length();
     let q0 = std::f64::consts::PI * 0.18f64.powi(2) * 22.5;
     let mut s = SolverBuilder::new(model)
+        .scheme(scheme)
         .elements(50)
         .degree(2)
         .inlet(BoundaryCondition::flow(Waveform::function(
@@ -35,6 +40,18 @@ fn check<M: Model<f64>>(model: M) {
         (dv - through).abs() <= 1e-10 * dv.abs(),
         "volume change {dv:e} vs boundary fluxes {through:e}"
     );
+}
+
+/// The well-balanced scheme (issue 12) keeps the mass flux the same on
+/// both sides of every interface, so mass is conserved as with the plain
+/// scheme.
+#[test]
+fn the_well_balanced_scheme_conserves_mass() {
+    check_with(
+        ClassicalModel::new(stenosis(0.5, 9.0)),
+        Scheme::WellBalanced,
+    );
+    check_with(ExtendedModel::new(stenosis(0.5, 9.0)), Scheme::WellBalanced);
 }
 
 #[test]

@@ -16,7 +16,17 @@ use bloodflow1d::prelude::*;
 type Extended = ExtendedModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
 
 fn solver(elements: usize, degree: usize, ic: InitialCondition<f64>) -> Solver<f64, Extended> {
+    solver_with(elements, degree, ic, Scheme::Plain)
+}
+
+fn solver_with(
+    elements: usize,
+    degree: usize,
+    ic: InitialCondition<f64>,
+    scheme: Scheme,
+) -> Solver<f64, Extended> {
     SolverBuilder::new(ExtendedModel::new(common::cases::stenosis(0.5, 9.0)))
+        .scheme(scheme)
         .elements(elements)
         .degree(degree)
         .initial_condition(ic)
@@ -28,15 +38,23 @@ fn solver(elements: usize, degree: usize, ic: InitialCondition<f64>) -> Solver<f
         .unwrap()
 }
 
-/// The assembled Jacobian against central differences of the operator.
+/// The assembled Jacobian against central differences of the operator,
+/// for both schemes.
 #[test]
 fn jacobian_matches_finite_differences() {
-    let mut s = solver(
+    for scheme in Scheme::ALL {
+        jacobian_matches_finite_differences_for(scheme);
+    }
+}
+
+fn jacobian_matches_finite_differences_for(scheme: Scheme) {
+    let mut s = solver_with(
         std::env::var("NEL")
             .map(|x| x.parse().unwrap())
             .unwrap_or(40),
         2,
         InitialCondition::UniformFlow(2.0),
+        scheme,
     );
     s.advance_steps(
         std::env::var("NST")
@@ -71,7 +89,10 @@ fn jacobian_matches_finite_differences() {
             worst = worst.max((fd - dense[i * n + j]).abs());
         }
     }
-    eprintln!("Jacobian vs FD: max difference {worst:e}, max entry {scale:e}");
+    eprintln!(
+        "{}: Jacobian vs FD: max difference {worst:e}, max entry {scale:e}",
+        scheme.name()
+    );
     // central differences with a relative step 1e-6 are good to about 1e-5
     assert!(worst <= 1e-4 * scale, "{worst:e} vs scale {scale:e}");
 }

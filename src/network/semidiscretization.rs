@@ -430,7 +430,7 @@ where
         let r = self.steady_range(i);
         let op = self.vessels[i].operator();
         let traces = Side::BOTH.map(|side| op.end_trace(side, &u[r.clone()]));
-        let rates = Side::BOTH.map(|side| op.end_trace(side, &du[r.clone()]));
+        let rates = Side::BOTH.map(|side| op.end_trace_rate(side, &u[r.clone()], &du[r.clone()]));
         (traces, rates)
     }
 
@@ -797,7 +797,7 @@ where
                     let opb = self.vessels[eb.vessel].operator();
                     let m = opb.reference_element().modes();
                     let eb_elem = opb.end_element(eb.side);
-                    let columns: Vec<(usize, T)> = (0..m)
+                    let mut columns: Vec<(usize, T)> = (0..m)
                         .map(|l| {
                             (
                                 self.steady[eb.vessel] + opb.coefficient_index(eb_elem, l, c),
@@ -805,6 +805,12 @@ where
                             )
                         })
                         .collect();
+                    let own = &u[self.steady[eb.vessel]..self.steady[eb.vessel + 1]];
+                    if let Some(v) = opb.end_trace_chain(eb.side, own) {
+                        // the well-balanced trace moves with the mean of A
+                        let col = self.steady[eb.vessel] + opb.coefficient_index(eb_elem, 0, 0);
+                        columns.push((col, v[c]));
+                    }
                     self.push_end_rows(&ends, &dg, &columns, out);
                     if let Some(k) = element_state {
                         out.extend(columns.iter().map(|&(col, w)| (k, col, dr * w)));

@@ -31,6 +31,7 @@ use crate::numerics::flux::NumericalFlux;
 use crate::numerics::law::{BalanceLaw, State, difference_step};
 use crate::numerics::mesh::Mesh;
 use crate::numerics::source::{QuadratureData, SourceDiscretization};
+use crate::numerics::well_balanced::{self, ElementData, Equilibria, Member, Scheme};
 use nalgebra::Matrix2;
 
 /// The largest entry of `x` (NaN entries ignored, zero for an empty slice),
@@ -96,6 +97,8 @@ pub struct DgOperator<T: Real, L: BalanceLaw<T>, F, S> {
     gradients: Vec<State<T>>,
     fluxes: Vec<State<T>>,
     sources: Vec<State<T>>,
+    /// The fitted steady states of the well-balanced scheme (`None`: plain).
+    equilibria: Option<Box<Equilibria<T>>>,
 }
 
 impl<T, L, F, S> DgOperator<T, L, F, S>
@@ -150,6 +153,7 @@ where
             gradients: vec![State::zeros(); ne * nq],
             fluxes: vec![State::zeros(); ne * nq],
             sources: vec![State::zeros(); ne * nq],
+            equilibria: None,
             mesh,
             element,
         }
@@ -163,6 +167,30 @@ where
             InstructionSet::Detect => pulp::Arch::new(),
             InstructionSet::Baseline => pulp::Arch::Scalar,
         };
+    }
+
+    /// Chooses the space discretisation, plain or well-balanced
+    /// ([`crate::numerics::well_balanced`]). The well-balanced scheme needs
+    /// the law's family of steady states ([`BalanceLaw::equilibrium`]):
+    /// without one the first right-hand side fails.
+    pub fn set_scheme(&mut self, scheme: Scheme) {
+        self.equilibria = match scheme {
+            Scheme::Plain => None,
+            Scheme::WellBalanced => Some(Box::new(Equilibria::new(
+                self.mesh.elements(),
+                self.element.points(),
+                self.element.modes(),
+            ))),
+        };
+    }
+
+    /// The space discretisation in use.
+    pub fn scheme(&self) -> Scheme {
+        if self.equilibria.is_some() {
+            Scheme::WellBalanced
+        } else {
+            Scheme::Plain
+        }
     }
 
     /// The instruction set in use.
@@ -235,12 +263,105 @@ where
         }
         (left, right)
     }
-    /// The trace of the discrete solution `u` at one end.
+    /// The trace of the discrete solution `u` at one end, as the end
+    /// conditions see it: u_h there, plus u*_e - w_e with the well-balanced
+    /// scheme (the end element's fitted steady state; if no member fits,
+    /// u_h, and the next right-hand side reports the failure).
     pub fn end_trace(&self, side: Side, u: &[T]) -> State<T> {
-        match side {
+        let raw = match side {
             Side::Left => self.element_traces(u, 0).0,
             Side::Right => self.element_traces(u, self.mesh.elements() - 1).1,
+        };
+        if self.equilibria.is_none() {
+            return raw;
         }
+        let e = self.end_element(side);
+        match self.end_member(e, u) {
+            Some(member) => raw + member.offset[side as usize],
+            None => raw,
+        }
+    }
+
+    /// The rate of change of [`DgOperator::end_trace`] for the state `u`
+    /// changing at the rate `du` (coefficients as in `u`).
+    pub fn end_trace_rate(&self, side: Side, u: &[T], du: &[T]) -> State<T> {
+        let e = self.end_element(side);
+        let raw = match side {
+            Side::Left => self.element_traces(du, e).0,
+            Side::Right => self.element_traces(du, e).1,
+        };
+        let Some(member) = self.equilibria.as_ref().and_then(|_| self.end_member(e, u)) else {
+            return raw;
+        };
+        let m = self.element.modes();
+        match well_balanced::offset_derivative(&self.law, &self.element_data(e), &member) {
+            Some(d) => raw + d[side as usize] * du[e * m * 2],
+            None => raw,
+        }
+    }
+
+    /// With the well-balanced scheme, the part of d([`DgOperator::end_trace`])/
+    /// d(coefficient 0 of the first component of the end element) beyond
+    /// [`DgOperator::end_trace_weight`]: the derivative of the member's
+    /// offset (zero where no member fits). `None` for the plain scheme.
+    pub fn end_trace_chain(&self, side: Side, u: &[T]) -> Option<State<T>> {
+        self.equilibria.as_ref()?;
+        let e = self.end_element(side);
+        let d = self.end_member(e, u).and_then(|member| {
+            well_balanced::offset_derivative(&self.law, &self.element_data(e), &member)
+        });
+        Some(d.map_or(State::zeros(), |d| d[side as usize]))
+    }
+
+    /// The fitted member of element `e` of `u` (well-balanced scheme), on
+    /// the stack.
+    fn end_member(&self, e: usize, u: &[T]) -> Option<Member<T>> {
+        let nq = self.element.points();
+        let mut states = [State::<T>::zeros(); well_balanced::MAX_POINTS];
+        let mut gradients = [State::<T>::zeros(); well_balanced::MAX_POINTS];
+        let m = self.element.modes();
+        let mean = State::new(u[e * m * 2], u[e * m * 2 + 1]);
+        let guess = self.equilibria.as_ref().map(|eq| eq.members[e].theta);
+        well_balanced::fit_member(
+            &self.law,
+            &self.element_data(e),
+            T::zero(),
+            mean,
+            guess,
+            &mut states[..nq],
+            &mut gradients[..nq],
+        )
+        .ok()
+    }
+
+    /// Element `e` as the well-balanced fit sees it.
+    fn element_data(&self, e: usize) -> ElementData<'_, T, L::Point> {
+        let nq = self.element.points();
+        ElementData {
+            element: &self.element,
+            points: &self.points_quad[e * nq..(e + 1) * nq],
+            ends: [&self.points_node[e], &self.points_node[e + 1]],
+            inv_half_width: self.inv_half_width[e],
+            z: self.mesh.nodes()[e] + self.half_width[e],
+            gradients: self.law.source_uses_gradient(),
+        }
+    }
+
+    /// Fits the member of every element of `u` into `eq` (well-balanced
+    /// scheme).
+    #[inline(always)]
+    fn fit_members(&self, t: T, u: &[T], eq: &mut Equilibria<T>) -> Result<(), NumericsError> {
+        let (m, nq) = (self.element.modes(), self.element.points());
+        let states = eq.states.chunks_exact_mut(nq);
+        let gradients = eq.gradients.chunks_exact_mut(nq);
+        for (e, ((member, s), g)) in eq.members.iter_mut().zip(states).zip(gradients).enumerate() {
+            let mean = State::new(u[e * m * 2], u[e * m * 2 + 1]);
+            // from the member of the last fit: within a step it moves little
+            let guess = (member.slope != T::zero()).then_some(member.theta);
+            let data = self.element_data(e);
+            *member = well_balanced::fit_member(&self.law, &data, t, mean, guess, s, g)?;
+        }
+        Ok(())
     }
     /// What an end condition sees at `side` at time t with the interior
     /// trace `interior`.
@@ -363,6 +484,18 @@ where
             self.left_trace[e] = l;
             self.right_trace[e] = r;
         }
+        if let Some(mut eq) = self.equilibria.take() {
+            let fitted = self.fit_members(t, u, &mut eq);
+            if fitted.is_ok() {
+                let traces = self.left_trace.iter_mut().zip(&mut self.right_trace);
+                for ((l, r), member) in traces.zip(&eq.members) {
+                    *l += member.offset[0];
+                    *r += member.offset[1];
+                }
+            }
+            self.equilibria = Some(eq);
+            fitted?;
+        }
         let nodes = self.mesh.nodes();
         // left traces sit at nodes 0..ne, right traces at nodes 1..=ne
         if let Some(i) = self
@@ -421,7 +554,23 @@ where
             let right = &self.left_trace[1..ne];
             let points = &self.points_node[1..ne];
             let jumps = &mut self.interface_jump[1..ne];
-            for (((g, ul), ur), p) in jumps.iter_mut().zip(left).zip(right).zip(points) {
+            for (i, (((g, ul), ur), p)) in jumps
+                .iter_mut()
+                .zip(left)
+                .zip(right)
+                .zip(points)
+                .enumerate()
+            {
+                // the jumps of u_h itself (without the well-balanced offsets):
+                // with the gradients inside the elements they make up the
+                // whole variation of u_h, and the product stays consistent
+                let (ul, ur) = match self.equilibria.as_deref() {
+                    Some(eq) => (
+                        ul - eq.members[i].offset[1],
+                        ur - eq.members[i + 1].offset[0],
+                    ),
+                    None => (*ul, *ur),
+                };
                 let mean = (ul + ur) * half;
                 let n = self.law.source_gradient_matrix(&mean, p);
                 *g = n * (ur - ul) * half;
@@ -489,6 +638,26 @@ where
         };
         self.source
             .terms(&self.law, &data, &mut self.fluxes, &mut self.sources);
+        if let Some(eq) = self.equilibria.as_deref_mut() {
+            // the residual of the fitted steady states, removed pointwise
+            if let Some(i) = self.law.first_inadmissible(&eq.states, &self.points_quad) {
+                let (z, state) = (self.z_quad[i], eq.states[i]);
+                return Err(self.inadmissible(t, z, &state));
+            }
+            self.law.flux_and_source_batch(
+                &eq.states,
+                &eq.gradients,
+                &self.points_quad,
+                &mut eq.fluxes,
+                &mut eq.sources,
+            );
+            for (f, g) in self.fluxes.iter_mut().zip(&eq.fluxes) {
+                *f -= g;
+            }
+            for (s, g) in self.sources.iter_mut().zip(&eq.sources) {
+                *s -= g;
+            }
+        }
 
         let half = T::of(0.5);
         let mut scale = [T::zero(); MD];
@@ -513,6 +682,10 @@ where
             }
             let mut fr = self.interface_flux[e + 1];
             let mut fl = self.interface_flux[e];
+            if let Some(eq) = self.equilibria.as_deref() {
+                fl -= eq.members[e].end_flux[0];
+                fr -= eq.members[e].end_flux[1];
+            }
             if gradients {
                 // +jump φ_j(1) enters like -F*: subtract it from F*_{e+1/2};
                 // +jump φ_j(-1) enters like +F* φ_j(-1): add it to F*_{e-1/2}.
@@ -558,6 +731,55 @@ where
         u: &[T],
         out: &mut Vec<(usize, usize, T)>,
     ) -> Result<(), NumericsError> {
+        let (m, ne) = (self.element.modes(), self.mesh.elements());
+        out.clear();
+        out.reserve(ne * (3 * m * m * 4));
+        // the well-balanced scheme: the fitted members and how their
+        // residuals and trace offsets move with the element means
+        let mut equilibria = self.equilibria.take();
+        if let Some(eq) = equilibria.as_deref_mut() {
+            let fitted = self.member_slopes(t, u, eq);
+            if fitted.is_err() {
+                self.equilibria = equilibria;
+                return fitted;
+            }
+        }
+        let result = self.jacobian_blocks(t, u, equilibria.as_deref(), out);
+        self.equilibria = equilibria;
+        result
+    }
+
+    /// Fits the members of `u` and their derivatives by the element means
+    /// into `eq` (the well-balanced Jacobian).
+    fn member_slopes(&self, t: T, u: &[T], eq: &mut Equilibria<T>) -> Result<(), NumericsError> {
+        self.fit_members(t, u, eq)?;
+        let m = self.element.modes();
+        for e in 0..self.mesh.elements() {
+            let d = self.element_data(e);
+            let member = eq.members[e];
+            let fail = || NumericsError::Equilibrium {
+                t: t.as_f64(),
+                z: d.z.as_f64(),
+                mean: [u[e * m * 2].as_f64(), u[e * m * 2 + 1].as_f64()],
+                reason: "a neighbouring member of the family is missing".into(),
+            };
+            eq.offset_slope[e] =
+                well_balanced::offset_derivative(&self.law, &d, &member).ok_or_else(fail)?;
+            let slope = &mut eq.residual_slope[e * m..(e + 1) * m];
+            well_balanced::residual_derivative(&self.law, &d, &member, slope).ok_or_else(fail)?;
+        }
+        Ok(())
+    }
+
+    /// The triplets of [`DgOperator::jacobian_into`], with the fitted members
+    /// `eq` of the well-balanced scheme.
+    fn jacobian_blocks(
+        &self,
+        t: T,
+        u: &[T],
+        eq: Option<&Equilibria<T>>,
+        out: &mut Vec<(usize, usize, T)>,
+    ) -> Result<(), NumericsError> {
         let m = self.element.modes();
         let nq = self.element.points();
         let ne = self.mesh.elements();
@@ -570,8 +792,6 @@ where
                 -T::one()
             }
         };
-        out.clear();
-        out.reserve(ne * (3 * m * m * 4));
         let push_block = |out: &mut Vec<(usize, usize, T)>,
                           e: usize,
                           j: usize,
@@ -586,10 +806,20 @@ where
                 }
             }
         };
+        // the traces the fluxes see (with the members' offsets)
         let trace = |e: usize, right: bool| {
             let (l, r) = self.element_traces(u, e);
-            if right { r } else { l }
+            let k = usize::from(right);
+            let offset = eq.map_or(State::zeros(), |eq| eq.members[e].offset[k]);
+            if right { r + offset } else { l + offset }
         };
+        // d(trace)/d(element mean of the first component) beyond the trace
+        // weight: the offset's derivative
+        let chain = |e: usize, right: bool| {
+            eq.map_or(State::zeros(), |eq| eq.offset_slope[e][usize::from(right)])
+        };
+        // a vector as the first column of a block
+        let first_column = |v: State<T>| Matrix2::new(v[0], T::zero(), v[1], T::zero());
         let half = T::of(0.5);
         let row_scale = |e: usize, j: usize| T::of_usize(2 * j + 1) * half * self.inv_half_width[e];
         // volume and source
@@ -627,6 +857,12 @@ where
                     }
                 }
             }
+            if let Some(eq) = eq {
+                // minus the member's residual, moving with the mean of A
+                for j in 0..m {
+                    blocks[j * m] -= first_column(eq.residual_slope[e * m + j]);
+                }
+            }
             for j in 0..m {
                 for l in 0..m {
                     let b = blocks[j * m + l] * row_scale(e, j);
@@ -640,6 +876,8 @@ where
             let (ul, ur) = (trace(i - 1, true), trace(i, false));
             let pt = &self.points_node[i];
             let (dl, dr) = self.flux.flux_jacobian(&self.law, &ul, &ur, pt);
+            // the jump term sees u_h's own traces (see finish_modes)
+            let (ul, ur) = (self.element_traces(u, i - 1).1, self.element_traces(u, i).0);
             // the jump term G = ½ N(ū) (u_R - u_L): ∂G/∂u_L = -½N + D,
             // ∂G/∂u_R = ½N + D, D = ½ (∂N/∂ū · ½) (u_R - u_L) (N by differences)
             let (gl, gr) = if gradients {
@@ -665,14 +903,26 @@ where
             };
             // element i-1 (right end, φ_j(1) = 1): -(F* - G)
             // element i (left end, φ_j(-1) = (-1)^j): +(F* + G) (-1)^j
+            let (vl, vr) = (chain(i - 1, true), chain(i, false));
             for j in 0..m {
                 for l in 0..m {
+                    // the offsets move with the mean (mode 0 of A) only
+                    let (cl, cr) = if l == 0 {
+                        (first_column(vl), first_column(vr))
+                    } else {
+                        (Matrix2::zeros(), Matrix2::zeros())
+                    };
+                    // d(trace)/d(coefficient): the raw weight, plus the
+                    // offset's chain for the flux's reconstructed traces
+                    let (tl, tr) = (Matrix2::identity(), Matrix2::identity() * sign(l));
+                    let (fl, fr) = (dl * (tl + cl), dr * (tr + cr));
+                    let (gl, gr) = (gl * tl, gr * tr);
                     let s_left = row_scale(i - 1, j);
-                    push_block(out, i - 1, j, i - 1, l, &((gl - dl) * s_left));
-                    push_block(out, i - 1, j, i, l, &((gr - dr) * (s_left * sign(l))));
+                    push_block(out, i - 1, j, i - 1, l, &((gl - fl) * s_left));
+                    push_block(out, i - 1, j, i, l, &((gr - fr) * s_left));
                     let s_right = row_scale(i, j) * sign(j);
-                    push_block(out, i, j, i - 1, l, &((dl + gl) * s_right));
-                    push_block(out, i, j, i, l, &((dr + gr) * (s_right * sign(l))));
+                    push_block(out, i, j, i - 1, l, &((fl + gl) * s_right));
+                    push_block(out, i, j, i, l, &((fr + gr) * s_right));
                 }
             }
         }

@@ -157,6 +157,22 @@ pub trait BalanceLaw<T: Real> {
         Matrix2::new(r[(1, 1)], -r[(0, 1)], -r[(1, 0)], r[(0, 0)]) / det
     }
 
+    /// A one-parameter family of steady states u*(z; θ) of the law, which
+    /// the well-balanced discretisation ([`crate::numerics::well_balanced`])
+    /// preserves exactly: the member with parameter θ at the point `p` and
+    /// its derivative ∂u*/∂θ there, or `None` where θ has no member. Laws
+    /// without such a family keep the default, `None`.
+    fn equilibrium(&self, _theta: T, _p: &Self::Point) -> Option<(State<T>, State<T>)> {
+        None
+    }
+
+    /// The parameter θ of the member of [`BalanceLaw::equilibrium`] that
+    /// passes through the state `u` at `p` (the starting guess when an
+    /// element's member is fitted), `None` by default.
+    fn equilibrium_parameter(&self, _u: &State<T>, _p: &Self::Point) -> Option<T> {
+        None
+    }
+
     /// Whether `u` lies in the admissible set (finite, and whatever the law
     /// requires, e.g. positive area).
     fn is_admissible(&self, u: &State<T>, p: &Self::Point) -> bool;

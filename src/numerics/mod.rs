@@ -18,3 +18,4 @@ pub mod semidiscretization;
 pub mod source;
 pub mod spline;
 pub mod time;
+pub mod well_balanced;

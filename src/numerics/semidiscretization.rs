@@ -392,11 +392,16 @@ where
         let declared = end.auxiliary();
         // column `col`: a trace component (0, 1) or a state unknown (2 + a);
         // d(row)/d(column) for an end coefficient's row or an unknown's row
+        let chain = op.end_trace_chain(side, u);
         let push = |out: &mut Vec<(usize, usize, T)>, col: usize, row: usize, d: T, w: T| {
             if col < 2 {
                 for l in 0..m {
                     let c = op.coefficient_index(e, l, col);
                     out.push((row, c, d * w * op.end_trace_weight(side, l)));
+                }
+                if let Some(v) = chain {
+                    // the well-balanced trace moves with the mean of A
+                    out.push((row, op.coefficient_index(e, 0, 0), d * w * v[col]));
                 }
             } else {
                 out.push((row, own[col - 2], d * w));

@@ -201,6 +201,13 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T> for An
     fn left_eigenvectors(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
         each!(self, m => m.left_eigenvectors(u, p))
     }
+    #[inline]
+    fn equilibrium(&self, theta: T, p: &Self::Point) -> Option<(State<T>, State<T>)> {
+        each!(self, m => m.equilibrium(theta, p))
+    }
+    fn equilibrium_parameter(&self, u: &State<T>, p: &Self::Point) -> Option<T> {
+        each!(self, m => m.equilibrium_parameter(u, p))
+    }
     fn is_admissible(&self, u: &State<T>, p: &Self::Point) -> bool {
         each!(self, m => m.is_admissible(u, p))
     }

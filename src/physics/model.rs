@@ -393,6 +393,26 @@ mod common {
 
 macro_rules! impl_model_common {
     () => {
+        /// The vessel at rest: Q = 0 and p1(A, z) = θ, so that (A/ρ) ∂z p1
+        /// vanishes and both models are steady (every extended term
+        /// carries Q or ∂z Q).
+        #[inline]
+        fn equilibrium(&self, theta: T, p: &Self::Point) -> Option<(State<T>, State<T>)> {
+            let wall = &self.vessel.wall;
+            let area = wall.area(theta, &p.wall)?;
+            let slope = wall.pressure_derivative(area, &p.wall);
+            (area > T::zero() && slope > T::zero()).then(|| {
+                (
+                    State::new(area, T::zero()),
+                    State::new(T::one() / slope, T::zero()),
+                )
+            })
+        }
+
+        fn equilibrium_parameter(&self, u: &State<T>, p: &Self::Point) -> Option<T> {
+            Some(self.vessel.wall.pressure(u[0], &p.wall))
+        }
+
         type Point = VesselPoint<T, W::Point>;
 
         fn point(&self, z: T) -> Self::Point {

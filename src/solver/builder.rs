@@ -7,13 +7,14 @@ use crate::Real;
 use crate::error::{Error, ParameterError, check};
 use crate::numerics::basis::MAX_DEGREE;
 use crate::numerics::dg::DgOperator;
-use crate::numerics::ends::EndCondition;
+use crate::numerics::ends::{EndCondition, Side};
 use crate::numerics::flux::{LocalLaxFriedrichs, NumericalFlux};
 use crate::numerics::law::State;
 use crate::numerics::mesh::Mesh;
 use crate::numerics::semidiscretization::DgSemidiscretization;
 use crate::numerics::source::{Pointwise, SourceDiscretization};
 use crate::numerics::time::{SemiDiscretization, ShuOsherTableau, SspRk3, TimeLoop, TimeStep};
+use crate::numerics::well_balanced::Scheme;
 use crate::physics::model::Model;
 use crate::solver::Solver;
 
@@ -28,6 +29,10 @@ pub type End<T, M> = Box<dyn EndCondition<T, M>>;
 pub enum InitialCondition<T> {
     /// A = A0(z), Q = 0 (the paper's initial state).
     Rest,
+    /// At rest at the given pressure: Q = 0 and p1(A, z) = p everywhere
+    /// (the model's state at rest, [`crate::numerics::law::BalanceLaw::equilibrium`]; with
+    /// p = p_ext it is [`InitialCondition::Rest`]).
+    RestAt(T),
     /// A = A0(z), Q = the given constant.
     UniformFlow(T),
     /// Any state u0(z), L2-projected onto the DG space.
@@ -38,6 +43,7 @@ impl<T: core::fmt::Debug> core::fmt::Debug for InitialCondition<T> {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
             Self::Rest => write!(f, "Rest"),
+            Self::RestAt(p) => write!(f, "RestAt({p:?})"),
             Self::UniformFlow(q) => write!(f, "UniformFlow({q:?})"),
             Self::Function(_) => write!(f, "Function(..)"),
         }
@@ -104,6 +110,7 @@ pub struct SolverBuilder<T: Real, M, F = LocalLaxFriedrichs, S = Pointwise> {
     pub(crate) inlet: Option<End<T, M>>,
     pub(crate) outlet: Option<End<T, M>>,
     initial: InitialCondition<T>,
+    scheme: Scheme,
 }
 
 impl<T: Real, M: Model<T>> SolverBuilder<T, M> {
@@ -124,6 +131,7 @@ impl<T: Real, M: Model<T>> SolverBuilder<T, M> {
             inlet: None,
             outlet: None,
             initial: InitialCondition::Rest,
+            scheme: Scheme::Plain,
         }
     }
 }
@@ -200,6 +208,15 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
         self.initial_condition(InitialCondition::Function(Arc::new(f)))
     }
 
+    /// The space discretisation (default [`Scheme::Plain`]);
+    /// [`Scheme::WellBalanced`] keeps every state at rest of the model
+    /// (Q = 0, p1 constant) steady to round-off, at every degree
+    /// ([`crate::numerics::well_balanced`]).
+    pub fn scheme(mut self, scheme: Scheme) -> Self {
+        self.scheme = scheme;
+        self
+    }
+
     /// Replaces the numerical flux.
     pub fn numerical_flux<G: NumericalFlux<T, M>>(self, flux: G) -> SolverBuilder<T, M, G, S> {
         SolverBuilder {
@@ -215,6 +232,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
             inlet: self.inlet,
             outlet: self.outlet,
             initial: self.initial,
+            scheme: self.scheme,
         }
     }
 
@@ -236,6 +254,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
             inlet: self.inlet,
             outlet: self.outlet,
             initial: self.initial,
+            scheme: self.scheme,
         }
     }
 
@@ -311,6 +330,11 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
                 });
             }
         }
+        let mut operator = operator;
+        if self.scheme == Scheme::WellBalanced {
+            check_equilibria(operator.law(), operator.end_point(Side::Left))?;
+        }
+        operator.set_scheme(self.scheme);
         let mut system = DgSemidiscretization::new(operator, inlet, outlet)?;
         let len = system.len();
         let mut u = vec![T::zero(); len];
@@ -325,6 +349,23 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
             system,
         })
     }
+}
+
+/// An error unless the model has a state at rest at the point `p`, which
+/// the well-balanced scheme needs.
+pub(crate) fn check_equilibria<T: Real, M: Model<T>>(model: &M, p: &M::Point) -> Result<(), Error> {
+    let rest = State::new(model.reference_area(p), T::zero());
+    model
+        .equilibrium_parameter(&rest, p)
+        .and_then(|theta| model.equilibrium(theta, p))
+        .map(|_| ())
+        .ok_or_else(|| {
+            Error::Configuration(format!(
+                "the well-balanced scheme needs the states at rest of the model `{}` \
+                 (BalanceLaw::equilibrium), and it has none",
+                model.name()
+            ))
+        })
 }
 
 /// The L2 projection of the initial condition onto the DG space, into the
@@ -353,6 +394,17 @@ where
             let a0 = op.law().reference_area(p);
             let v = match ic {
                 InitialCondition::Rest => State::new(a0, T::zero()),
+                InitialCondition::RestAt(pressure) => match op.law().equilibrium(*pressure, p) {
+                    Some((state, _)) => state,
+                    None => {
+                        return Err(ParameterError::new(
+                            "initial pressure",
+                            pressure.as_f64(),
+                            "a pressure the wall can hold at rest (positive area) at every point",
+                        )
+                        .into());
+                    }
+                },
                 InitialCondition::UniformFlow(qq) => State::new(a0, *qq),
                 InitialCondition::Function(f) => f(z),
             };

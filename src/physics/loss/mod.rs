@@ -92,7 +92,9 @@ pub trait PressureLoss<T: Real> {
     /// The loss's data at one location.
     fn point(&self, site: &LossSite<T>) -> Self::Point;
 
-    /// The momentum sink s at the state u = (A, Q).
+    /// The momentum sink s at the state u = (A, Q). It must vanish at
+    /// Q = 0 (a loss dissipates the energy of a flow), so that the model's
+    /// states at rest stay steady with it.
     fn source(&self, u: &State<T>, p: &Self::Point) -> T;
 
     /// (∂s/∂A, ∂s/∂Q), for the steady Newton solver.

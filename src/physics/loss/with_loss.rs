@@ -263,6 +263,15 @@ impl<T: Real, M: Model<T>, L: PressureLoss<T>> BalanceLaw<T> for WithLoss<M, L> 
     fn is_admissible(&self, u: &State<T>, p: &Self::Point) -> bool {
         self.model.is_admissible(u, &p.model)
     }
+    /// The model's family: a loss vanishes at Q = 0, so the model's states
+    /// at rest stay steady with it.
+    #[inline]
+    fn equilibrium(&self, theta: T, p: &Self::Point) -> Option<(State<T>, State<T>)> {
+        self.model.equilibrium(theta, &p.model)
+    }
+    fn equilibrium_parameter(&self, u: &State<T>, p: &Self::Point) -> Option<T> {
+        self.model.equilibrium_parameter(u, &p.model)
+    }
 }
 
 impl<T: Real, M: Model<T>, L: PressureLoss<T>> Model<T> for WithLoss<M, L> {

@@ -1,0 +1,405 @@
+//! The well-balanced option of the DG discretisation: steady states of a
+//! balance law's family ([`BalanceLaw::equilibrium`]) are preserved to
+//! round-off, at every polynomial degree.
+//!
+//! A plain DG scheme leaves, for a steady state u* that is not a
+//! polynomial, the residual of its projection: the flux divergence and the
+//! source no longer cancel, and spurious flows start where the
+//! coefficients vary fast (a stenosis). The well-balanced scheme removes
+//! that residual element by element (a fluctuation form, after Castro &
+//! Parés 2020 and, for blood flow, Müller, Parés & Toro 2013):
+//!
+//! 1. in every element e the member u*_e = u*(z; θ_e) of the family is
+//!    fitted whose projection w_e has the element mean of the solution's
+//!    first component (for a vessel: the member at rest with the same
+//!    volume);
+//! 2. interface fluxes and end conditions see the traces
+//!    u_h + (u*_e - w_e), i.e. the exact member plus the fluctuation;
+//! 3. the element residual is that of u_h minus that of the member:
+//!
+//!      ∫ (F(u_h) - F(w_e)) ∂z φ_j + ∫ (S(u_h) - S(w_e)) φ_j
+//!      - (F* - F(u*_e)) φ_j at both ends.
+//!
+//! If u_h is the projection of a member, every element fits that member,
+//! each difference vanishes and the reconstructed traces of neighbours
+//! agree, so the numerical flux returns the physical one: the state stays
+//! steady to round-off. What is subtracted is the member's own residual,
+//! which tends to zero with h as fast as the scheme's truncation error, so
+//! order and conservation of the first component (whose flux is the same
+//! on both sides of every interface) are kept.
+//!
+//! May import: the scalar, [`crate::error`] and the other numerics modules.
+
+use crate::Real;
+use crate::error::NumericsError;
+use crate::numerics::basis::ReferenceElement;
+use crate::numerics::law::{BalanceLaw, State};
+
+/// The space discretisation: the plain DG scheme or its well-balanced form.
+///
+/// ```
+/// use bloodflow1d::numerics::well_balanced::Scheme;
+/// let s: Scheme = "well-balanced".parse()?;
+/// assert_eq!(s, Scheme::WellBalanced);
+/// assert_eq!(Scheme::default().name(), "plain");
+/// # Ok::<(), bloodflow1d::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Scheme {
+    /// The plain DG scheme (the paper's).
+    #[default]
+    Plain,
+    /// Steady states of the law's family preserved to round-off (see the
+    /// [module docs](self)); for the blood-flow models, every state at rest.
+    WellBalanced,
+}
+
+impl Scheme {
+    /// Every scheme, in the order of [`Scheme::name`]'s list.
+    pub const ALL: [Scheme; 2] = [Scheme::Plain, Scheme::WellBalanced];
+
+    /// The name used on command lines and in output.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Plain => "plain",
+            Self::WellBalanced => "well-balanced",
+        }
+    }
+}
+
+impl core::str::FromStr for Scheme {
+    type Err = crate::Error;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        crate::error::parse_name(s, &Self::ALL, Self::name, "scheme")
+    }
+}
+
+/// Iterations allowed to fit an element's member.
+const FIT_ITERATIONS: usize = 50;
+
+/// The most quadrature points of an element ([`crate::solver::builder`]
+/// refuses more).
+pub(crate) const MAX_POINTS: usize = 64;
+
+/// One element as the fit sees it.
+pub(crate) struct ElementData<'a, T, P> {
+    pub element: &'a ReferenceElement<T>,
+    /// The law's coefficients at the element's quadrature points.
+    pub points: &'a [P],
+    /// ... and at its two ends.
+    pub ends: [&'a P; 2],
+    /// 2/h.
+    pub inv_half_width: T,
+    /// The middle of the element (for error messages).
+    pub z: T,
+    /// Whether the law's source reads gradients (then ∂z w_e is formed).
+    pub gradients: bool,
+}
+
+/// The member fitted to one element.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Member<T> {
+    /// θ_e.
+    pub theta: T,
+    /// d(element mean of the member's first component)/dθ at θ_e.
+    pub slope: T,
+    /// u*_e at the left and right end.
+    pub exact: [State<T>; 2],
+    /// F(u*_e) there.
+    pub end_flux: [State<T>; 2],
+    /// u*_e - w_e there (added to the traces).
+    pub offset: [State<T>; 2],
+}
+
+/// The member θ at the element's quadrature points into `values`, with
+/// the element mean of its first component and that mean's θ-derivative;
+/// `None` where θ has no member.
+#[inline(always)]
+fn member_values<T: Real, L: BalanceLaw<T>>(
+    law: &L,
+    d: &ElementData<'_, T, L::Point>,
+    theta: T,
+    values: &mut [State<T>],
+) -> Option<(T, T)> {
+    let m = d.element.modes();
+    let half = T::of(0.5);
+    let (mut g, mut dg) = (T::zero(), T::zero());
+    for (q, (p, v)) in d.points.iter().zip(values.iter_mut()).enumerate() {
+        let (s, ds) = law.equilibrium(theta, p)?;
+        *v = s;
+        let w = d.element.w_phi[q * m] * half;
+        g += s[0] * w;
+        dg += ds[0] * w;
+    }
+    Some((g, dg))
+}
+
+/// The member θ projected onto the element: w_e and ∂z w_e at the
+/// quadrature points into `states` and `gradients` (zero unless the law
+/// reads gradients), and its end data; `None` where θ has no member.
+/// `slope` is returned as zero (the fit fills it).
+pub(crate) fn project_member<T: Real, L: BalanceLaw<T>>(
+    law: &L,
+    d: &ElementData<'_, T, L::Point>,
+    theta: T,
+    states: &mut [State<T>],
+    gradients: &mut [State<T>],
+) -> Option<Member<T>> {
+    member_values(law, d, theta, states)?;
+    project_values(law, d, theta, states, gradients)
+}
+
+/// [`project_member`] from the member's values at the quadrature points,
+/// given in `states` (and replaced there by the projection's).
+#[inline(always)]
+fn project_values<T: Real, L: BalanceLaw<T>>(
+    law: &L,
+    d: &ElementData<'_, T, L::Point>,
+    theta: T,
+    states: &mut [State<T>],
+    gradients: &mut [State<T>],
+) -> Option<Member<T>> {
+    let e_ref = d.element;
+    let (m, nq) = (e_ref.modes(), e_ref.points());
+    let half = T::of(0.5);
+    // the coefficients, formed as the initial projection forms them
+    let mut c = [State::<T>::zeros(); crate::numerics::basis::MAX_DEGREE + 1];
+    for (q, s) in states.iter().enumerate().take(nq) {
+        for (j, cj) in c.iter_mut().enumerate().take(m) {
+            let w = e_ref.w_phi[q * m + j] * T::of_usize(2 * j + 1) * half;
+            *cj += s * w;
+        }
+    }
+    let c = &c[..m];
+    for q in 0..nq {
+        let (mut v, mut g) = (State::zeros(), State::zeros());
+        for (j, cj) in c.iter().enumerate() {
+            v += cj * e_ref.phi[q * m + j];
+            g += cj * e_ref.dphi[q * m + j];
+        }
+        states[q] = v;
+        gradients[q] = if d.gradients {
+            g * d.inv_half_width
+        } else {
+            State::zeros()
+        };
+    }
+    let (mut left, mut right) = (State::zeros(), State::zeros());
+    for (j, cj) in c.iter().enumerate() {
+        right += cj;
+        if j % 2 == 0 {
+            left += cj;
+        } else {
+            left -= cj;
+        }
+    }
+    let mut member = Member {
+        theta,
+        slope: T::zero(),
+        exact: [State::zeros(); 2],
+        end_flux: [State::zeros(); 2],
+        offset: [State::zeros(); 2],
+    };
+    for (k, trace) in [left, right].into_iter().enumerate() {
+        let (exact, _) = law.equilibrium(theta, d.ends[k])?;
+        member.exact[k] = exact;
+        member.end_flux[k] = law.flux(&exact, d.ends[k]);
+        member.offset[k] = exact - trace;
+    }
+    Some(member)
+}
+
+/// The member whose element mean of the first component is that of `mean`
+/// (Newton's method from `guess`, or from the member through the mean
+/// state, halving its step while a trial θ has no member), projected as
+/// [`project_member`] does. The fit stops once the Newton step is below
+/// round-off, at the last θ evaluated.
+#[inline(always)]
+pub(crate) fn fit_member<T: Real, L: BalanceLaw<T>>(
+    law: &L,
+    d: &ElementData<'_, T, L::Point>,
+    t: T,
+    mean: State<T>,
+    guess: Option<T>,
+    states: &mut [State<T>],
+    gradients: &mut [State<T>],
+) -> Result<Member<T>, NumericsError> {
+    let fail = |reason: &str| NumericsError::Equilibrium {
+        t: t.as_f64(),
+        z: d.z.as_f64(),
+        mean: [mean[0].as_f64(), mean[1].as_f64()],
+        reason: reason.to_string(),
+    };
+    let nq = d.points.len();
+    let half = T::of(0.5);
+    let target = mean[0];
+    let start = State::new(target, T::zero());
+    let from_mean = || law.equilibrium_parameter(&start, &d.points[nq / 2]);
+    let tolerance = T::of(4.0) * T::epsilon();
+    let mut found = guess.and_then(|theta| Some((theta, member_values(law, d, theta, states)?)));
+    if found.is_none() {
+        let theta = from_mean().ok_or_else(|| fail("the law has no family of steady states"))?;
+        let values = member_values(law, d, theta, states)
+            .ok_or_else(|| fail("no member of the family through the element's mean"))?;
+        found = Some((theta, values));
+    }
+    let Some((mut theta, (mut g, mut dg))) = found else {
+        unreachable!("a start was found or the fit returned")
+    };
+    for _ in 0..FIT_ITERATIONS {
+        if !(dg.abs() > T::zero() && dg.is_finite()) {
+            return Err(fail("the member's mean does not depend on its parameter"));
+        }
+        let step = (g - target) / dg;
+        if step.abs() <= tolerance * (target / dg).abs() {
+            let mut member = project_values(law, d, theta, states, gradients)
+                .ok_or_else(|| fail("the fitted member does not reach the element's ends"))?;
+            member.slope = dg;
+            return Ok(member);
+        }
+        let mut trial = step;
+        let mut next = None;
+        for _ in 0..60 {
+            if let Some(v) = member_values(law, d, theta - trial, states) {
+                next = Some(v);
+                break;
+            }
+            trial *= half;
+        }
+        (g, dg) = next.ok_or_else(|| fail("every trial member left the family"))?;
+        theta -= trial;
+    }
+    Err(fail("the fit of the element's member did not converge"))
+}
+
+/// d(u*_e - w_e at the two ends)/d(element mean of the first component)
+/// for the member θ of slope `slope`, by central differences in θ.
+pub(crate) fn offset_derivative<T: Real, L: BalanceLaw<T>>(
+    law: &L,
+    d: &ElementData<'_, T, L::Point>,
+    member: &Member<T>,
+) -> Option<[State<T>; 2]> {
+    let nq = d.points.len();
+    let mut states = [State::<T>::zeros(); MAX_POINTS];
+    let mut gradients = [State::<T>::zeros(); MAX_POINTS];
+    let h = theta_step(member);
+    let up = project_member(
+        law,
+        d,
+        member.theta + h,
+        &mut states[..nq],
+        &mut gradients[..nq],
+    )?;
+    let down = project_member(
+        law,
+        d,
+        member.theta - h,
+        &mut states[..nq],
+        &mut gradients[..nq],
+    )?;
+    let scale = T::one() / ((h + h) * member.slope);
+    Some([0, 1].map(|k| (up.offset[k] - down.offset[k]) * scale))
+}
+
+/// The θ-step of the central differences of a member: the change of θ
+/// that moves the element mean by the difference step.
+pub(crate) fn theta_step<T: Real>(member: &Member<T>) -> T {
+    let dtheta = (member.exact[0][0].abs() / member.slope).abs();
+    T::difference_step() * dtheta.max(T::difference_step() * member.theta.abs())
+}
+
+/// d(member residual)/d(element mean of the first component) into
+/// `slope` (m entries) for the fitted member, by central differences in θ.
+pub(crate) fn residual_derivative<T: Real, L: BalanceLaw<T>>(
+    law: &L,
+    d: &ElementData<'_, T, L::Point>,
+    member: &Member<T>,
+    slope: &mut [State<T>],
+) -> Option<()> {
+    let m = slope.len();
+    let mut up = [State::<T>::zeros(); crate::numerics::basis::MAX_DEGREE + 1];
+    let mut down = up;
+    let h = theta_step(member);
+    member_residual(law, d, member.theta + h, &mut up[..m])?;
+    member_residual(law, d, member.theta - h, &mut down[..m])?;
+    let scale = T::one() / ((h + h) * member.slope);
+    for (s, (u, d)) in slope.iter_mut().zip(up.iter().zip(&down)) {
+        *s = (u - d) * scale;
+    }
+    Some(())
+}
+
+/// The member's own residual, the part the well-balanced scheme subtracts
+/// from an element's residual (before the mass matrix):
+/// Σ_q w_q (F(w) ∂ξ φ_j + (h/2) S(w) φ_j) - F(u*(right)) + (-1)^j F(u*(left)),
+/// for the member θ; `None` where θ has no member.
+pub(crate) fn member_residual<T: Real, L: BalanceLaw<T>>(
+    law: &L,
+    d: &ElementData<'_, T, L::Point>,
+    theta: T,
+    residual: &mut [State<T>],
+) -> Option<Member<T>> {
+    let e_ref = d.element;
+    let (m, nq) = (e_ref.modes(), e_ref.points());
+    let mut states = [State::<T>::zeros(); MAX_POINTS];
+    let mut gradients = [State::<T>::zeros(); MAX_POINTS];
+    let member = project_member(law, d, theta, &mut states[..nq], &mut gradients[..nq])?;
+    let h2 = T::one() / d.inv_half_width;
+    for (j, r) in residual.iter_mut().enumerate().take(m) {
+        *r = -member.end_flux[1];
+        if j % 2 == 0 {
+            *r += member.end_flux[0];
+        } else {
+            *r -= member.end_flux[0];
+        }
+    }
+    for q in 0..nq {
+        let (f, s) = law.flux_and_source(&states[q], &gradients[q], &d.points[q]);
+        for (j, r) in residual.iter_mut().enumerate().take(m) {
+            *r += f * e_ref.w_dphi[q * m + j] + s * (e_ref.w_phi[q * m + j] * h2);
+        }
+    }
+    Some(member)
+}
+
+/// The fitted members of every element, their projections at the
+/// quadrature points and the law's flux and source there.
+#[derive(Debug, Clone)]
+pub(crate) struct Equilibria<T> {
+    /// The member of each element.
+    pub members: Vec<Member<T>>,
+    /// w_e and ∂z w_e at the quadrature points, and the law's flux and
+    /// source there, [e * n_q + q].
+    pub states: Vec<State<T>>,
+    pub gradients: Vec<State<T>>,
+    pub fluxes: Vec<State<T>>,
+    pub sources: Vec<State<T>>,
+    /// For the Jacobian: d(member residual)/d(element mean of the first
+    /// component), [e * m + j], and the same of the offsets.
+    pub residual_slope: Vec<State<T>>,
+    pub offset_slope: Vec<[State<T>; 2]>,
+}
+
+impl<T: Real> Equilibria<T> {
+    /// Scratch for `ne` elements with `nq` quadrature points and `m` modes
+    /// each.
+    pub fn new(ne: usize, nq: usize, m: usize) -> Self {
+        let zero = State::zeros();
+        let member = Member {
+            theta: T::zero(),
+            slope: T::zero(),
+            exact: [zero; 2],
+            end_flux: [zero; 2],
+            offset: [zero; 2],
+        };
+        Self {
+            members: vec![member; ne],
+            states: vec![zero; ne * nq],
+            gradients: vec![zero; ne * nq],
+            fluxes: vec![zero; ne * nq],
+            sources: vec![zero; ne * nq],
+            residual_slope: vec![zero; ne * m],
+            offset_slope: vec![[zero; 2]; ne],
+        }
+    }
+}

@@ -1,0 +1,436 @@
+//! Issue 12: the well-balanced DG scheme. States at rest (Q = 0, p1
+//! constant) stay at rest to round-off in the paper's stenoses, for both
+//! models and k = 0..4, and at junctions of vessels with steps in R0 and in
+//! wall stiffness; a small pulse over the stenosis at rest is computed on a
+//! coarse mesh as on a fine one; the steady Newton solver converges with
+//! the scheme. The plain scheme is run beside it to show what it fixes.
+
+mod common;
+
+use bloodflow1d::prelude::*;
+use bloodflow1d::solver::network::{NetworkBuilder, NetworkSolver, TimeStepping};
+use common::cases::{self, RHO};
+use proptest::prelude::*;
+
+/// The pressure at rest of most tests (dyn/cm²): p1 = 1e4, not p_ext, so
+/// that the state is not simply A = A0.
+const P_REST: f64 = 1.0e4;
+
+/// Wave speed at the reference area of the paper's inlet.
+fn inlet_wave_speed<M: Model<f64>>(m: &M) -> (f64, f64) {
+    let p = m.point(0.0);
+    let a0 = m.reference_area(&p);
+    let [_, c0] = m.eigenvalues(&State::new(a0, 0.0), &p);
+    (a0, c0)
+}
+
+/// How far a run moved from its initial state: (max |Q| / (A0 c0),
+/// max |p1(t) - p1(0)| / (ρ c0²)) over the samples.
+fn departure(before: &[Sample<f64>], after: &[Sample<f64>], a0: f64, c0: f64) -> (f64, f64) {
+    let (mut dq, mut dp) = (0.0f64, 0.0f64);
+    for (b, a) in before.iter().zip(after) {
+        dq = dq.max(a.flow.abs() / (a0 * c0));
+        dp = dp.max((a.pressure - b.pressure).abs() / (RHO * c0 * c0));
+    }
+    (dq, dp)
+}
+
+/// The departure from rest at the pressure `p_rest` after `steps` steps
+/// (Q = 0 at the inlet, p = p_rest at the outlet), at 8 points per element.
+fn at_rest<M: Model<f64> + 'static>(
+    model: M,
+    degree: usize,
+    elements: usize,
+    steps: usize,
+    scheme: Scheme,
+    p_rest: f64,
+) -> (f64, f64) {
+    let mut solver = SolverBuilder::new(model)
+        .degree(degree)
+        .elements(elements)
+        .scheme(scheme)
+        .inlet(BoundaryCondition::flow(0.0))
+        .outlet(BoundaryCondition::pressure(p_rest))
+        .initial_condition(InitialCondition::RestAt(p_rest))
+        .build()
+        .unwrap();
+    let before = solver.sample(8 * elements).unwrap();
+    solver.advance_steps(steps).unwrap();
+    let after = solver.sample(8 * elements).unwrap();
+    let (a0, c0) = inlet_wave_speed(solver.model());
+    departure(&before, &after, a0, c0)
+}
+
+/// Acceptance: after 10⁴ steps on the paper's mesh (N = 100) the 23, 40 and
+/// 50 % stenoses at rest keep max |Q| and max |Δp1| below 1e-12 of A0 c0
+/// and ρ c0², for both models and k = 0..4. The plain scheme does not.
+#[test]
+fn the_papers_stenoses_stay_at_rest() {
+    for severity in [0.2256, 0.4, 0.5] {
+        let vessel = cases::stenosis(severity, 9.0);
+        for k in 0..=4 {
+            let models = [
+                AnyModel::Classical(ClassicalModel::new(vessel.clone())),
+                AnyModel::Extended(ExtendedModel::new(vessel.clone())),
+            ];
+            for model in models {
+                let name = model.name().to_string();
+                let (dq, dp) = at_rest(model, k, 100, 10_000, Scheme::WellBalanced, P_REST);
+                eprintln!("{severity} {name} k={k}: |Q| {dq:.2e}, |dp| {dp:.2e}");
+                assert!(
+                    dq <= 1e-12 && dp <= 1e-12,
+                    "{severity} {name} k={k}: {dq:e} {dp:e}"
+                );
+            }
+        }
+    }
+    // the plain scheme at the paper's resolution: spurious flows of 1 %
+    let plain = at_rest(
+        ExtendedModel::new(cases::stenosis(0.5, 9.0)),
+        1,
+        100,
+        10_000,
+        Scheme::Plain,
+        P_REST,
+    );
+    eprintln!(
+        "plain 0.5 extended k=1: |Q| {:.2e}, |dp| {:.2e}",
+        plain.0, plain.1
+    );
+    assert!(plain.0 > 1e-3, "{plain:?}");
+}
+
+/// Three vessels joined 1→1: a step down in R0 (0.18 → 0.12 cm), then a
+/// step up into the paper's 50 % stenosis with a wall three times stiffer.
+/// Returns the departure from rest after `steps` steps.
+fn network_at_rest(
+    extended: bool,
+    degree: usize,
+    steps: usize,
+    scheme: Scheme,
+    stepping: TimeStepping,
+) -> (f64, f64) {
+    let fluid = Fluid::new(RHO, 0.04).unwrap();
+    let g = 1.0e6;
+    let model = |geometry: Box<dyn Geometry<f64> + Send + Sync>, stiffness: f64| {
+        let v = Vessel::new(
+            geometry,
+            SqrtAreaWall::new(stiffness, 0.0).unwrap(),
+            PowerLawProfile::from_gamma(9.0).unwrap(),
+            fluid,
+        )
+        .unwrap();
+        if extended {
+            AnyModel::Extended(ExtendedModel::new(v))
+        } else {
+            AnyModel::Classical(ClassicalModel::new(v))
+        }
+    };
+    let vessel = |m, n| {
+        SolverBuilder::new(m)
+            .degree(degree)
+            .elements(n)
+            .scheme(scheme)
+            .initial_condition(InitialCondition::RestAt(P_REST))
+    };
+    let mut net = NetworkBuilder::new();
+    net.time_stepping(stepping);
+    let wide = net.add_vessel(
+        "wide",
+        vessel(model(Box::new(Uniform::new(2.0, 0.18).unwrap()), g), 20)
+            .inlet(BoundaryCondition::flow(0.0)),
+    );
+    let narrow = net.add_vessel(
+        "narrow",
+        vessel(model(Box::new(Uniform::new(2.0, 0.12).unwrap()), g), 20),
+    );
+    let stenosis = net.add_vessel(
+        "stenosis",
+        vessel(
+            model(
+                Box::new(PaperStenosis::new(6.0, 0.18, 0.5).unwrap()),
+                3.0 * g,
+            ),
+            60,
+        )
+        .outlet(BoundaryCondition::pressure(P_REST)),
+    );
+    net.join([wide.outlet(), narrow.inlet()]);
+    net.join([narrow.outlet(), stenosis.inlet()]);
+    let mut solver = net.build().unwrap();
+    let sample = |s: &NetworkSolver<f64, _>| {
+        let lengths = [2.0, 2.0, 6.0];
+        (0..3)
+            .flat_map(|i| (0..=80).map(move |j| s.evaluate(i, lengths[i] * j as f64 / 80.0)))
+            .collect::<Result<Vec<_>, _>>()
+            .unwrap()
+    };
+    let before = sample(&solver);
+    solver.advance_steps(steps).unwrap();
+    let after = sample(&solver);
+    let a0 = std::f64::consts::PI * 0.18 * 0.18;
+    let c0 = (g * a0.sqrt() / (2.0 * RHO)).sqrt();
+    departure(&before, &after, a0, c0)
+}
+
+/// Acceptance: junctions of vessels with different A0 and stiffness at
+/// rest stay at rest to 1e-12 (10⁴ steps, both models, k = 0..4).
+#[test]
+fn junctions_of_different_vessels_stay_at_rest() {
+    for extended in [false, true] {
+        for k in 0..=4 {
+            let (dq, dp) = network_at_rest(
+                extended,
+                k,
+                10_000,
+                Scheme::WellBalanced,
+                TimeStepping::Global,
+            );
+            eprintln!("network extended={extended} k={k}: |Q| {dq:.2e}, |dp| {dp:.2e}");
+            assert!(dq <= 1e-12 && dp <= 1e-12, "k={k}: {dq:e} {dp:e}");
+        }
+    }
+    // multirate stepping interpolates the junction traces between levels
+    let multirate = TimeStepping::Multirate { max_levels: 4 };
+    for k in [1, 3] {
+        let (dq, dp) = network_at_rest(true, k, 2_000, Scheme::WellBalanced, multirate);
+        eprintln!("network multirate k={k}: |Q| {dq:.2e}, |dp| {dp:.2e}");
+        assert!(dq <= 1e-12 && dp <= 1e-12, "multirate k={k}: {dq:e} {dp:e}");
+    }
+    let plain = network_at_rest(false, 1, 10_000, Scheme::Plain, TimeStepping::Global);
+    eprintln!(
+        "network plain k=1: |Q| {:.2e}, |dp| {:.2e}",
+        plain.0, plain.1
+    );
+    assert!(plain.0 > 1e-3, "{plain:?}");
+}
+
+/// The pressure perturbation over the state at rest, in units of the
+/// pulse's amplitude 1e-5 ρ c0², at t = 2.4 ms (after the right-going half
+/// of a pulse started at z = 1.5 cm has crossed the 50 % stenosis' throat),
+/// at 601 points. The perturbation is measured against the same scheme's
+/// projected state at rest.
+fn pulse(scheme: Scheme, k: usize, n: usize) -> Vec<f64> {
+    let model = ClassicalModel::new(cases::stenosis(0.5, 9.0));
+    let (_, c0) = inlet_wave_speed(&model);
+    let amplitude = 1e-5 * RHO * c0 * c0;
+    let shape = model.clone();
+    let initial = move |z: f64| {
+        let dp = amplitude * (-((z - 1.5) / 0.25f64).powi(2)).exp();
+        shape.equilibrium(P_REST + dp, &shape.point(z)).unwrap().0
+    };
+    let builder = |m| {
+        SolverBuilder::new(m)
+            .degree(k)
+            .elements(n)
+            .scheme(scheme)
+            .inlet(BoundaryCondition::flow(0.0))
+            .outlet(BoundaryCondition::pressure(P_REST))
+    };
+    let rest = builder(model.clone())
+        .initial_condition(InitialCondition::RestAt(P_REST))
+        .build()
+        .unwrap();
+    let mut s = builder(model).initial_state(initial).build().unwrap();
+    s.advance_to(2.4e-3).unwrap();
+    (0..=600)
+        .map(|i| {
+            let z = 0.01 * i as f64;
+            (s.evaluate(z).unwrap().pressure - rest.evaluate(z).unwrap().pressure) / amplitude
+        })
+        .collect()
+}
+
+fn max_difference(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Acceptance: a pressure pulse of 1e-5 over the 50 % stenosis at rest.
+/// The fine reference (well-balanced, P4, N = 400) is confirmed by the
+/// plain scheme on a finer mesh (P5, N = 800); on the coarse mesh (P2,
+/// N = 50) the well-balanced run is within 1 % of the amplitude of it, the
+/// plain run is off by more than the amplitude itself.
+#[test]
+fn a_small_pulse_over_the_stenosis_is_resolved_on_a_coarse_mesh() {
+    let reference = pulse(Scheme::WellBalanced, 4, 400);
+    let plain_fine = pulse(Scheme::Plain, 5, 800);
+    let check = max_difference(&reference, &plain_fine);
+    let peak = reference.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let wb = max_difference(&pulse(Scheme::WellBalanced, 2, 50), &reference);
+    let plain = max_difference(&pulse(Scheme::Plain, 2, 50), &reference);
+    eprintln!(
+        "pulse: peak {peak:.3}, fine references differ by {check:.2e}; \
+         P2 N=50: well-balanced {wb:.2e}, plain {plain:.2e} (of the amplitude)"
+    );
+    // the pulse is there (about half of it travels each way)
+    assert!(peak > 0.3, "{peak}");
+    assert!(check <= 1e-6, "{check:e}");
+    assert!(wb <= 1e-2, "{wb:e}");
+    assert!(plain > 1.0, "{plain:e}");
+}
+
+/// Newton's method converges with the well-balanced scheme on the paper's
+/// flowing 50 % case as fast as with the plain one; both report their
+/// accuracy against a P5, N = 200 reference (docs/validation.md).
+#[test]
+fn newton_converges_with_the_well_balanced_scheme() {
+    let solve = |extended: bool, k: usize, n: usize, scheme: Scheme| {
+        let v = cases::stenosis(0.5, 9.0);
+        let m = if extended {
+            AnyModel::Extended(ExtendedModel::new(v))
+        } else {
+            AnyModel::Classical(ClassicalModel::new(v))
+        };
+        let mut s = SolverBuilder::new(m)
+            .degree(k)
+            .elements(n)
+            .scheme(scheme)
+            .inlet(BoundaryCondition::poiseuille_peak_velocity(
+                cases::PEAK_VELOCITY,
+            ))
+            .outlet(BoundaryCondition::pressure(0.0))
+            .build()
+            .unwrap();
+        let r = SteadySolver::default().solve(&mut s).unwrap();
+        (s, r)
+    };
+    for extended in [false, true] {
+        let (reference, _) = solve(extended, 5, 200, Scheme::Plain);
+        let p0 = reference.evaluate(0.0).unwrap().pressure;
+        let drop = p0 - reference.evaluate(6.0).unwrap().pressure;
+        for k in [1, 2] {
+            let mut iterations = [0; 2];
+            for (i, scheme) in Scheme::ALL.into_iter().enumerate() {
+                let (s, r) = solve(extended, k, 100, scheme);
+                let error = (0..=1200)
+                    .map(|i| {
+                        let z = 6.0 * i as f64 / 1200.0;
+                        let p = s.evaluate(z).unwrap().pressure;
+                        (p - reference.evaluate(z).unwrap().pressure).abs()
+                    })
+                    .fold(0.0, f64::max);
+                eprintln!(
+                    "flowing 50 % {} k={k} N=100 {}: {} iterations, {:.1} ms, residual {:.2e} \
+                     (floor {:.2e}), max |p - p_ref| / (p(0) - p(L)) = {:.3e}",
+                    s.model().name(),
+                    scheme.name(),
+                    r.iterations,
+                    r.wall.as_secs_f64() * 1e3,
+                    r.residual,
+                    r.floor,
+                    error / drop
+                );
+                iterations[i] = r.iterations;
+            }
+            assert!(iterations[1] <= iterations[0] + 2, "{iterations:?}");
+        }
+    }
+}
+
+/// The well-balanced scheme needs a family of steady states; a model
+/// without one is refused when the solver is built, by name.
+#[test]
+fn a_model_without_states_at_rest_is_refused() {
+    let err = SolverBuilder::new(NoRest(ClassicalModel::new(cases::stenosis(0.5, 9.0))))
+        .scheme(Scheme::WellBalanced)
+        .inlet(BoundaryCondition::flow(0.0))
+        .outlet(BoundaryCondition::pressure(0.0))
+        .build()
+        .err()
+        .expect("refused");
+    let text = err.to_string();
+    assert!(matches!(err, Error::Configuration(_)), "{err:?}");
+    assert!(
+        text.contains("well-balanced") && text.contains("no-rest"),
+        "{text}"
+    );
+    // the plain scheme runs it
+    SolverBuilder::new(NoRest(ClassicalModel::new(cases::stenosis(0.5, 9.0))))
+        .inlet(BoundaryCondition::flow(0.0))
+        .outlet(BoundaryCondition::pressure(0.0))
+        .build()
+        .unwrap();
+}
+
+/// A user's model that does not say what its states at rest are (the
+/// classical model with every other method forwarded).
+#[derive(Clone)]
+struct NoRest(ClassicalModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>);
+
+type Inner = ClassicalModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
+
+impl BalanceLaw<f64> for NoRest {
+    type Point = <Inner as BalanceLaw<f64>>::Point;
+    fn point(&self, z: f64) -> Self::Point {
+        self.0.point(z)
+    }
+    fn length(&self) -> f64 {
+        self.0.length()
+    }
+    fn flux(&self, u: &State<f64>, p: &Self::Point) -> State<f64> {
+        self.0.flux(u, p)
+    }
+    fn flux_jacobian(&self, u: &State<f64>, p: &Self::Point) -> nalgebra::Matrix2<f64> {
+        self.0.flux_jacobian(u, p)
+    }
+    fn source(&self, u: &State<f64>, du: &State<f64>, p: &Self::Point) -> State<f64> {
+        self.0.source(u, du, p)
+    }
+    fn eigenvalues(&self, u: &State<f64>, p: &Self::Point) -> [f64; 2] {
+        self.0.eigenvalues(u, p)
+    }
+    fn is_admissible(&self, u: &State<f64>, p: &Self::Point) -> bool {
+        self.0.is_admissible(u, p)
+    }
+}
+
+impl Model<f64> for NoRest {
+    fn name(&self) -> &str {
+        "no-rest"
+    }
+    fn pressure(&self, u: &State<f64>, p: &Self::Point) -> f64 {
+        self.0.pressure(u, p)
+    }
+    fn pressure_gradient(&self, u: &State<f64>, p: &Self::Point) -> [f64; 2] {
+        self.0.pressure_gradient(u, p)
+    }
+    fn reference_area(&self, p: &Self::Point) -> f64 {
+        self.0.reference_area(p)
+    }
+    fn reference_radius(&self, p: &Self::Point) -> f64 {
+        self.0.reference_radius(p)
+    }
+    fn reference_radius_derivative(&self, p: &Self::Point) -> f64 {
+        self.0.reference_radius_derivative(p)
+    }
+    fn density(&self) -> f64 {
+        self.0.density()
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// Any stenosis severity, pressure at rest, degree and mesh: the state
+    /// at rest stays at rest (200 steps) to 1e-12.
+    #[test]
+    fn any_state_at_rest_stays_at_rest(
+        severity in 0.05f64..0.7,
+        pressure in -2.0e4f64..5.0e4,
+        degree in 0usize..=5,
+        elements in 5usize..80,
+        extended in any::<bool>(),
+    ) {
+        let v = cases::stenosis(severity, 9.0);
+        let model = if extended {
+            AnyModel::Extended(ExtendedModel::new(v))
+        } else {
+            AnyModel::Classical(ClassicalModel::new(v))
+        };
+        let (dq, dp) = at_rest(model, degree, elements, 200, Scheme::WellBalanced, pressure);
+        prop_assert!(dq <= 1e-12 && dp <= 1e-12, "{dq:e} {dp:e}");
+    }
+}
