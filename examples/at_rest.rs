@@ -5,7 +5,7 @@
 //!
 //! ```text
 //! cargo run --release --example at_rest -- [--case 23|40|50] [--degree K]
-//!     [--elements N] [--steps M] [--scheme plain|well-balanced]
+//!     [--elements N] [--steps M] [--scheme plain|well-balanced|well-balanced-moving]
 //!     [--model classical|extended|extended-consistent] [--pressure P]
 //!     [--pulse] [--out DIR]
 //! ```
@@ -16,8 +16,10 @@
 //! `max_abs_q=` (cm³/s) and `max_rel_q=` (over A0 c0 at the inlet), the
 //! largest |Q| at 8 points per element after the steps; `max_rel_dp=`, the
 //! largest change of the pressure there over ρ c0²; `max_velocity=`
-//! (cm/s); `projection_rel_dp=`, how far the projected initial state's own
-//! pressure is from P (the projection error, which no scheme changes);
+//! (cm/s); `projection_rel_dp=`, how far the initial state's pressure, as
+//! the scheme represents the state, is from P (for the plain scheme the
+//! projection error of A(z) over the stenosis; the well-balanced schemes
+//! represent a state at rest exactly);
 //! `t_end=` (s) and `wall_s=`. Writes `DIR/at_rest.csv` (z, A, Q, U and the
 //! change of p1 after the steps; default `out/at_rest`).
 //!
@@ -47,7 +49,7 @@ flags:
   --degree K        polynomial degree (default 1)
   --elements N      elements (default 100, the paper's mesh)
   --steps M         time steps at CFL 0.5 (default 10000)
-  --scheme S        plain or well-balanced (default well-balanced)
+  --scheme S        plain, well-balanced or well-balanced-moving (default well-balanced)
   --model M         classical, extended or extended-consistent (default extended)
   --pressure P      the pressure at rest in dyn/cm^2 (default 0)
   --pulse           a pressure pulse of 1e-5 over the stenosis at rest, both schemes
@@ -235,7 +237,7 @@ fn pulse_run(
     let initial = move |z: f64| {
         let dp = amplitude * (-((z - 1.5) / 0.25f64).powi(2)).exp();
         shape
-            .equilibrium(p_rest + dp, &shape.point(z))
+            .equilibrium(p_rest + dp, 0.0, &shape.point(z))
             .map_or(State::new(f64::NAN, 0.0), |(u, _)| u)
     };
     let rest = solver(

@@ -48,9 +48,13 @@ fn count<R>(f: impl FnOnce() -> R) -> (R, usize) {
 
 #[test]
 fn rhs_and_time_step_do_not_allocate() {
-    for degree in [1, 3] {
+    let cases = [1, 3]
+        .into_iter()
+        .flat_map(|k| Scheme::ALL.into_iter().map(move |s| (k, s)));
+    for (degree, scheme) in cases {
         let q0 = std::f64::consts::PI * 0.18f64.powi(2) * 22.5;
         let mut s = SolverBuilder::new(ExtendedModel::new(common::cases::stenosis(0.5, 9.0)))
+            .scheme(scheme)
             .elements(50)
             .degree(degree)
             .inlet(BoundaryCondition::flow(Waveform::function(
@@ -66,8 +70,10 @@ fn rhs_and_time_step_do_not_allocate() {
             }
         });
         assert_eq!(
-            steps, 0,
-            "SSP-RK3 steps allocated {steps} times (k = {degree})"
+            steps,
+            0,
+            "SSP-RK3 steps allocated {steps} times (k = {degree}, {})",
+            scheme.name()
         );
         let u = {
             let mut u = vec![0.0; s.system().len()];
@@ -83,8 +89,10 @@ fn rhs_and_time_step_do_not_allocate() {
             }
         });
         assert_eq!(
-            rhs, 0,
-            "the right-hand side allocated {rhs} times (k = {degree})"
+            rhs,
+            0,
+            "the right-hand side allocated {rhs} times (k = {degree}, {})",
+            scheme.name()
         );
     }
     // the counter itself works

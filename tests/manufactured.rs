@@ -303,26 +303,33 @@ fn extended_model_converges_at_order_k_plus_one() {
     }
 }
 
-/// The well-balanced scheme (issue 12) keeps order k + 1 for both models
-/// on the manufactured stenosis, whose solution is far from rest.
+/// The well-balanced schemes (issue 12, at rest and moving) keep order
+/// k + 1 for both models on the manufactured stenosis, whose solution is
+/// far from rest and from any inviscid steady flow.
 #[test]
-fn the_well_balanced_scheme_keeps_the_convergence_order() {
+fn the_well_balanced_schemes_keep_the_convergence_order() {
+    for scheme in [Scheme::WellBalanced, Scheme::WellBalancedMoving] {
+        well_balanced_orders(scheme);
+    }
+}
+
+fn well_balanced_orders(scheme: Scheme) {
     for k in 1..=3 {
         check_order_with(
-            "classical well-balanced",
+            &format!("classical {}", scheme.name()),
             || ClassicalModel::new(vessel()),
             STENOSIS_CLASSICAL,
             k,
             MESHES[k - 1],
-            Scheme::WellBalanced,
+            scheme,
         );
         check_order_with(
-            "extended well-balanced",
+            &format!("extended {}", scheme.name()),
             || ExtendedModel::new(vessel()),
             STENOSIS_EXTENDED,
             k,
             MESHES[k - 1],
-            Scheme::WellBalanced,
+            scheme,
         );
     }
 }

@@ -42,16 +42,15 @@ fn check_with<M: Model<f64>>(model: M, scheme: Scheme) {
     );
 }
 
-/// The well-balanced scheme (issue 12) keeps the mass flux the same on
+/// The well-balanced schemes (issue 12) keep the mass flux the same on
 /// both sides of every interface, so mass is conserved as with the plain
 /// scheme.
 #[test]
-fn the_well_balanced_scheme_conserves_mass() {
-    check_with(
-        ClassicalModel::new(stenosis(0.5, 9.0)),
-        Scheme::WellBalanced,
-    );
-    check_with(ExtendedModel::new(stenosis(0.5, 9.0)), Scheme::WellBalanced);
+fn the_well_balanced_schemes_conserve_mass() {
+    for scheme in [Scheme::WellBalanced, Scheme::WellBalancedMoving] {
+        check_with(ClassicalModel::new(stenosis(0.5, 9.0)), scheme);
+        check_with(ExtendedModel::new(stenosis(0.5, 9.0)), scheme);
+    }
 }
 
 #[test]

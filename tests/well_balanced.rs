@@ -217,7 +217,10 @@ fn pulse(scheme: Scheme, k: usize, n: usize) -> Vec<f64> {
     let shape = model.clone();
     let initial = move |z: f64| {
         let dp = amplitude * (-((z - 1.5) / 0.25f64).powi(2)).exp();
-        shape.equilibrium(P_REST + dp, &shape.point(z)).unwrap().0
+        shape
+            .equilibrium(P_REST + dp, 0.0, &shape.point(z))
+            .unwrap()
+            .0
     };
     let builder = |m| {
         SolverBuilder::new(m)
@@ -272,11 +275,15 @@ fn a_small_pulse_over_the_stenosis_is_resolved_on_a_coarse_mesh() {
     assert!(plain > 1.0, "{plain:e}");
 }
 
-/// Newton's method converges with the well-balanced scheme on the paper's
-/// flowing 50 % case as fast as with the plain one; both report their
-/// accuracy against a P5, N = 200 reference (docs/validation.md).
+/// Newton's method converges with the well-balanced schemes on the paper's
+/// flowing 50 % case as fast as with the plain one, and the pressure they
+/// represent is far more accurate on the paper's mesh: max |p - p_ref| /
+/// (p(0) - p(L)) against a P5, N = 200 reference (computed with the plain
+/// and with the moving well-balanced scheme, which agree far below the
+/// bounds) is below 0.05 at k = 1 and 0.01 at k = 2 with the moving
+/// scheme, where the plain scheme is at 1.8 and 0.13.
 #[test]
-fn newton_converges_with_the_well_balanced_scheme() {
+fn newton_converges_with_the_well_balanced_schemes() {
     let solve = |extended: bool, k: usize, n: usize, scheme: Scheme| {
         let v = cases::stenosis(0.5, 9.0);
         let m = if extended {
@@ -297,21 +304,26 @@ fn newton_converges_with_the_well_balanced_scheme() {
         let r = SteadySolver::default().solve(&mut s).unwrap();
         (s, r)
     };
+    let zs: Vec<f64> = (0..=1200).map(|i| 6.0 * i as f64 / 1200.0).collect();
+    let pressures = |s: &Solver<f64, _>| -> Vec<f64> {
+        zs.iter()
+            .map(|&z| s.evaluate(z).unwrap().pressure)
+            .collect()
+    };
     for extended in [false, true] {
         let (reference, _) = solve(extended, 5, 200, Scheme::Plain);
-        let p0 = reference.evaluate(0.0).unwrap().pressure;
-        let drop = p0 - reference.evaluate(6.0).unwrap().pressure;
-        for k in [1, 2] {
-            let mut iterations = [0; 2];
+        let (check, _) = solve(extended, 5, 200, Scheme::WellBalancedMoving);
+        let p_ref = pressures(&reference);
+        let drop = p_ref[0] - p_ref[1200];
+        let references = max_difference(&p_ref, &pressures(&check)) / drop;
+        eprintln!("flowing 50 %: the two P5, N = 200 references differ by {references:.2e}");
+        assert!(references <= 1e-4, "{references:e}");
+        for (k, bound) in [(1, 0.05), (2, 0.01)] {
+            let mut iterations = [0; 3];
+            let mut errors = [0.0; 3];
             for (i, scheme) in Scheme::ALL.into_iter().enumerate() {
                 let (s, r) = solve(extended, k, 100, scheme);
-                let error = (0..=1200)
-                    .map(|i| {
-                        let z = 6.0 * i as f64 / 1200.0;
-                        let p = s.evaluate(z).unwrap().pressure;
-                        (p - reference.evaluate(z).unwrap().pressure).abs()
-                    })
-                    .fold(0.0, f64::max);
+                errors[i] = max_difference(&pressures(&s), &p_ref) / drop;
                 eprintln!(
                     "flowing 50 % {} k={k} N=100 {}: {} iterations, {:.1} ms, residual {:.2e} \
                      (floor {:.2e}), max |p - p_ref| / (p(0) - p(L)) = {:.3e}",
@@ -321,11 +333,16 @@ fn newton_converges_with_the_well_balanced_scheme() {
                     r.wall.as_secs_f64() * 1e3,
                     r.residual,
                     r.floor,
-                    error / drop
+                    errors[i]
                 );
                 iterations[i] = r.iterations;
             }
-            assert!(iterations[1] <= iterations[0] + 2, "{iterations:?}");
+            assert!(
+                iterations[1] <= iterations[0] + 2 && iterations[2] <= iterations[0] + 2,
+                "{iterations:?}"
+            );
+            assert!(errors[0] > 0.1, "the plain scheme: {errors:?}");
+            assert!(errors[2] <= bound, "k={k}: {errors:?}");
         }
     }
 }
@@ -433,4 +450,71 @@ proptest! {
         let (dq, dp) = at_rest(model, degree, elements, 200, Scheme::WellBalanced, pressure);
         prop_assert!(dq <= 1e-12 && dp <= 1e-12, "{dq:e} {dp:e}");
     }
+}
+
+/// Living man: the departure from an inviscid steady flow (ν = 0, Q = q,
+/// p1 + ρ α U²/2 = θ) of the classical model in the paper's stenosis
+/// after `steps` steps, started from its projection, with Q = q at the
+/// inlet and the member's pressure at the outlet: (max |Q - q| / (A0 c0),
+/// max |Δp1| / (ρ c0²)).
+fn moving_steady(
+    severity: f64,
+    degree: usize,
+    elements: usize,
+    steps: usize,
+    scheme: Scheme,
+) -> (f64, f64) {
+    let v = Vessel::new(
+        PaperStenosis::new(cases::LENGTH, cases::RMAX, severity).unwrap(),
+        SqrtAreaWall::thin_shell(cases::H, cases::E, cases::SIGMA, cases::RMAX, 0.0).unwrap(),
+        PowerLawProfile::from_gamma(9.0).unwrap(),
+        Fluid::new(RHO, 0.0).unwrap(),
+    )
+    .unwrap();
+    let model = ClassicalModel::new(v);
+    let q = std::f64::consts::PI * cases::RMAX.powi(2) * 22.5;
+    let theta = P_REST;
+    let member = model.clone();
+    let state = move |z: f64| member.equilibrium(theta, q, &member.point(z)).unwrap().0;
+    let outlet = model.pressure(&state(cases::LENGTH), &model.point(cases::LENGTH));
+    let mut solver = SolverBuilder::new(model)
+        .degree(degree)
+        .elements(elements)
+        .scheme(scheme)
+        .inlet(BoundaryCondition::flow(q))
+        .outlet(BoundaryCondition::pressure(outlet))
+        .initial_state(state)
+        .build()
+        .unwrap();
+    let before = solver.sample(8 * elements).unwrap();
+    solver.advance_steps(steps).unwrap();
+    let after = solver.sample(8 * elements).unwrap();
+    let (a0, c0) = inlet_wave_speed(solver.model());
+    let (mut dq, mut dp) = (0.0f64, 0.0f64);
+    for (b, a) in before.iter().zip(&after) {
+        dq = dq.max((a.flow - q).abs() / (a0 * c0));
+        dp = dp.max((a.pressure - b.pressure).abs() / (RHO * c0 * c0));
+    }
+    (dq, dp)
+}
+
+/// Acceptance (living man): inviscid steady flows of the classical model
+/// with Q ≠ 0 in the paper's stenoses stay steady to 1e-10 with the moving
+/// well-balanced scheme, k = 0..4 (10⁴ steps in the 50 % case, 2000 in the
+/// others); the scheme at rest does not make them exact.
+#[test]
+fn inviscid_steady_flows_stay_steady() {
+    for (severity, steps) in [(0.2256, 2_000), (0.4, 2_000), (0.5, 10_000)] {
+        for k in 0..=4 {
+            let (dq, dp) = moving_steady(severity, k, 100, steps, Scheme::WellBalancedMoving);
+            eprintln!("living man {severity} k={k}: |Q - q| {dq:.2e}, |dp| {dp:.2e}");
+            assert!(
+                dq <= 1e-10 && dp <= 1e-10,
+                "{severity} k={k}: {dq:e} {dp:e}"
+            );
+        }
+    }
+    let (dq, _) = moving_steady(0.5, 2, 100, 2_000, Scheme::WellBalanced);
+    eprintln!("living man 0.5 k=2, the scheme at rest: |Q - q| {dq:.2e}");
+    assert!(dq > 1e-8, "{dq:e}");
 }

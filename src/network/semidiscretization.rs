@@ -807,9 +807,11 @@ where
                         .collect();
                     let own = &u[self.steady[eb.vessel]..self.steady[eb.vessel + 1]];
                     if let Some(v) = opb.end_trace_chain(eb.side, own) {
-                        // the well-balanced trace moves with the mean of A
-                        let col = self.steady[eb.vessel] + opb.coefficient_index(eb_elem, 0, 0);
-                        columns.push((col, v[c]));
+                        // the well-balanced trace moves with the element means
+                        for mean in 0..2 {
+                            let index = opb.coefficient_index(eb_elem, 0, mean);
+                            columns.push((self.steady[eb.vessel] + index, v[(c, mean)]));
+                        }
                     }
                     self.push_end_rows(&ends, &dg, &columns, out);
                     if let Some(k) = element_state {

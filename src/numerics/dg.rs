@@ -170,26 +170,33 @@ where
     }
 
     /// Chooses the space discretisation, plain or well-balanced
-    /// ([`crate::numerics::well_balanced`]). The well-balanced scheme needs
-    /// the law's family of steady states ([`BalanceLaw::equilibrium`]):
-    /// without one the first right-hand side fails.
+    /// ([`crate::numerics::well_balanced`]). The well-balanced schemes need
+    /// the law's family of steady states ([`BalanceLaw::equilibrium`]), the
+    /// moving one its moving members
+    /// ([`BalanceLaw::has_moving_equilibria`]): without them the first
+    /// right-hand side fails (the solver builders check first).
     pub fn set_scheme(&mut self, scheme: Scheme) {
-        self.equilibria = match scheme {
-            Scheme::Plain => None,
-            Scheme::WellBalanced => Some(Box::new(Equilibria::new(
+        let scratch = |moving| {
+            Some(Box::new(Equilibria::new(
                 self.mesh.elements(),
                 self.element.points(),
                 self.element.modes(),
-            ))),
+                moving,
+            )))
+        };
+        self.equilibria = match scheme {
+            Scheme::Plain => None,
+            Scheme::WellBalanced => scratch(false),
+            Scheme::WellBalancedMoving => scratch(true),
         };
     }
 
     /// The space discretisation in use.
     pub fn scheme(&self) -> Scheme {
-        if self.equilibria.is_some() {
-            Scheme::WellBalanced
-        } else {
-            Scheme::Plain
+        match self.equilibria.as_deref() {
+            None => Scheme::Plain,
+            Some(eq) if eq.moving => Scheme::WellBalancedMoving,
+            Some(_) => Scheme::WellBalanced,
         }
     }
 
@@ -290,41 +297,55 @@ where
             Side::Left => self.element_traces(du, e).0,
             Side::Right => self.element_traces(du, e).1,
         };
-        let Some(member) = self.equilibria.as_ref().and_then(|_| self.end_member(e, u)) else {
-            return raw;
-        };
         let m = self.element.modes();
-        match well_balanced::offset_derivative(&self.law, &self.element_data(e), &member) {
-            Some(d) => raw + d[side as usize] * du[e * m * 2],
+        match self.end_trace_chain(side, u) {
+            Some(chain) => raw + chain * State::new(du[e * m * 2], du[e * m * 2 + 1]),
             None => raw,
         }
     }
 
-    /// With the well-balanced scheme, the part of d([`DgOperator::end_trace`])/
-    /// d(coefficient 0 of the first component of the end element) beyond
-    /// [`DgOperator::end_trace_weight`]: the derivative of the member's
-    /// offset (zero where no member fits). `None` for the plain scheme.
-    pub fn end_trace_chain(&self, side: Side, u: &[T]) -> Option<State<T>> {
-        self.equilibria.as_ref()?;
+    /// With the well-balanced schemes, the part of
+    /// d([`DgOperator::end_trace`])/d(coefficient 0 of the end element, both
+    /// components) beyond [`DgOperator::end_trace_weight`]: the derivative
+    /// of the member's offset by the element means (columns: the two
+    /// means; zero where no member fits). `None` for the plain scheme.
+    pub fn end_trace_chain(&self, side: Side, u: &[T]) -> Option<Matrix2<T>> {
+        let eq = self.equilibria.as_deref()?;
         let e = self.end_element(side);
-        let d = self.end_member(e, u).and_then(|member| {
-            well_balanced::offset_derivative(&self.law, &self.element_data(e), &member)
+        let m = self.element.modes();
+        let mean = State::new(u[e * m * 2], u[e * m * 2 + 1]);
+        let mut offset = [Matrix2::zeros(); 2];
+        let mut residual = [Matrix2::zeros(); crate::numerics::basis::MAX_DEGREE + 1];
+        let d = self.element_data(e, mean, eq.moving);
+        let found = self.end_member(e, u).and_then(|member| {
+            well_balanced::member_slopes(
+                &self.law,
+                &d,
+                T::zero(),
+                mean,
+                &member,
+                eq.moving,
+                &mut offset,
+                &mut residual[..m],
+            )
+            .ok()
         });
-        Some(d.map_or(State::zeros(), |d| d[side as usize]))
+        Some(found.map_or(Matrix2::zeros(), |()| offset[side as usize]))
     }
 
     /// The fitted member of element `e` of `u` (well-balanced scheme), on
     /// the stack.
     fn end_member(&self, e: usize, u: &[T]) -> Option<Member<T>> {
+        let eq = self.equilibria.as_deref()?;
         let nq = self.element.points();
         let mut states = [State::<T>::zeros(); well_balanced::MAX_POINTS];
         let mut gradients = [State::<T>::zeros(); well_balanced::MAX_POINTS];
         let m = self.element.modes();
         let mean = State::new(u[e * m * 2], u[e * m * 2 + 1]);
-        let guess = self.equilibria.as_ref().map(|eq| eq.members[e].theta);
+        let guess = Some(eq.members[e].theta).filter(|_| eq.members[e].slope != T::zero());
         well_balanced::fit_member(
             &self.law,
-            &self.element_data(e),
+            &self.element_data(e, mean, eq.moving),
             T::zero(),
             mean,
             guess,
@@ -334,8 +355,10 @@ where
         .ok()
     }
 
-    /// Element `e` as the well-balanced fit sees it.
-    fn element_data(&self, e: usize) -> ElementData<'_, T, L::Point> {
+    /// Element `e` with the element means `mean` as the well-balanced fit
+    /// sees it (its members flow with the mean of the second component if
+    /// `moving`).
+    fn element_data(&self, e: usize, mean: State<T>, moving: bool) -> ElementData<'_, T, L::Point> {
         let nq = self.element.points();
         ElementData {
             element: &self.element,
@@ -344,6 +367,7 @@ where
             inv_half_width: self.inv_half_width[e],
             z: self.mesh.nodes()[e] + self.half_width[e],
             gradients: self.law.source_uses_gradient(),
+            flow: if moving { mean[1] } else { T::zero() },
         }
     }
 
@@ -352,13 +376,14 @@ where
     #[inline(always)]
     fn fit_members(&self, t: T, u: &[T], eq: &mut Equilibria<T>) -> Result<(), NumericsError> {
         let (m, nq) = (self.element.modes(), self.element.points());
+        let moving = eq.moving;
         let states = eq.states.chunks_exact_mut(nq);
         let gradients = eq.gradients.chunks_exact_mut(nq);
         for (e, ((member, s), g)) in eq.members.iter_mut().zip(states).zip(gradients).enumerate() {
             let mean = State::new(u[e * m * 2], u[e * m * 2 + 1]);
             // from the member of the last fit: within a step it moves little
             let guess = (member.slope != T::zero()).then_some(member.theta);
-            let data = self.element_data(e);
+            let data = self.element_data(e, mean, moving);
             *member = well_balanced::fit_member(&self.law, &data, t, mean, guess, s, g)?;
         }
         Ok(())
@@ -396,6 +421,32 @@ where
             d += c * T::of(dp[j]);
         }
         (v, d * self.inv_half_width[e])
+    }
+
+    /// The discrete state in element e at reference coordinate ξ and its
+    /// z-derivative as the scheme represents it: u_h with the plain scheme;
+    /// with the well-balanced ones u_h + (u*_e - w_e), the element's fitted
+    /// steady state plus the solution's fluctuation about its projection,
+    /// which is exact wherever the solution is a member of the family (u_h
+    /// itself carries the projection error of the steady state, e.g. of
+    /// A(z) over a steep stenosis, in every pointwise quantity). Use
+    /// [`DgOperator::evaluate_in`] for fields that are not states (rates).
+    pub fn state_in(&self, u: &[T], e: usize, xi: T) -> (State<T>, State<T>) {
+        let (v, d) = self.evaluate_in(u, e, xi);
+        let Some(eq) = self.equilibria.as_deref() else {
+            return (v, d);
+        };
+        let m = self.element.modes();
+        let mean = State::new(u[e * m * 2], u[e * m * 2 + 1]);
+        let data = self.element_data(e, mean, eq.moving);
+        let left = self.mesh.nodes()[e];
+        let offset = self.end_member(e, u).and_then(|member| {
+            well_balanced::member_offset_at(&self.law, &data, member.theta, left, xi)
+        });
+        match offset {
+            Some((o, dox)) => (v + o, d + dox),
+            None => (v, d),
+        }
     }
 
     /// Phase 1 of a right-hand side: the traces of every element of the
@@ -644,13 +695,23 @@ where
                 let (z, state) = (self.z_quad[i], eq.states[i]);
                 return Err(self.inadmissible(t, z, &state));
             }
-            self.law.flux_and_source_batch(
-                &eq.states,
-                &eq.gradients,
-                &self.points_quad,
-                &mut eq.fluxes,
-                &mut eq.sources,
-            );
+            if eq.moving {
+                let points = eq.states.iter().zip(&eq.gradients).zip(&self.points_quad);
+                let out = eq.fluxes.iter_mut().zip(eq.sources.iter_mut());
+                for (((u, du), p), (f, s)) in points.zip(out) {
+                    (*f, *s) = self.law.equilibrium_flux_and_source(u, du, p);
+                }
+            } else {
+                // members at rest: the whole law is what they balance (every
+                // term it adds to the balanced part vanishes at Q = 0)
+                self.law.flux_and_source_batch(
+                    &eq.states,
+                    &eq.gradients,
+                    &self.points_quad,
+                    &mut eq.fluxes,
+                    &mut eq.sources,
+                );
+            }
             for (f, g) in self.fluxes.iter_mut().zip(&eq.fluxes) {
                 *f -= g;
             }
@@ -755,18 +816,18 @@ where
         self.fit_members(t, u, eq)?;
         let m = self.element.modes();
         for e in 0..self.mesh.elements() {
-            let d = self.element_data(e);
-            let member = eq.members[e];
-            let fail = || NumericsError::Equilibrium {
-                t: t.as_f64(),
-                z: d.z.as_f64(),
-                mean: [u[e * m * 2].as_f64(), u[e * m * 2 + 1].as_f64()],
-                reason: "a neighbouring member of the family is missing".into(),
-            };
-            eq.offset_slope[e] =
-                well_balanced::offset_derivative(&self.law, &d, &member).ok_or_else(fail)?;
-            let slope = &mut eq.residual_slope[e * m..(e + 1) * m];
-            well_balanced::residual_derivative(&self.law, &d, &member, slope).ok_or_else(fail)?;
+            let mean = State::new(u[e * m * 2], u[e * m * 2 + 1]);
+            let d = self.element_data(e, mean, eq.moving);
+            well_balanced::member_slopes(
+                &self.law,
+                &d,
+                t,
+                mean,
+                &eq.members[e],
+                eq.moving,
+                &mut eq.offset_slope[e],
+                &mut eq.residual_slope[e * m..(e + 1) * m],
+            )?;
         }
         Ok(())
     }
@@ -813,13 +874,13 @@ where
             let offset = eq.map_or(State::zeros(), |eq| eq.members[e].offset[k]);
             if right { r + offset } else { l + offset }
         };
-        // d(trace)/d(element mean of the first component) beyond the trace
-        // weight: the offset's derivative
+        // d(trace)/d(element means) beyond the trace weight: the offset's
+        // derivative (columns: coefficient 0 of both components)
         let chain = |e: usize, right: bool| {
-            eq.map_or(State::zeros(), |eq| eq.offset_slope[e][usize::from(right)])
+            eq.map_or(Matrix2::zeros(), |eq| {
+                eq.offset_slope[e][usize::from(right)]
+            })
         };
-        // a vector as the first column of a block
-        let first_column = |v: State<T>| Matrix2::new(v[0], T::zero(), v[1], T::zero());
         let half = T::of(0.5);
         let row_scale = |e: usize, j: usize| T::of_usize(2 * j + 1) * half * self.inv_half_width[e];
         // volume and source
@@ -860,7 +921,7 @@ where
             if let Some(eq) = eq {
                 // minus the member's residual, moving with the mean of A
                 for j in 0..m {
-                    blocks[j * m] -= first_column(eq.residual_slope[e * m + j]);
+                    blocks[j * m] -= eq.residual_slope[e * m + j];
                 }
             }
             for j in 0..m {
@@ -908,7 +969,7 @@ where
                 for l in 0..m {
                     // the offsets move with the mean (mode 0 of A) only
                     let (cl, cr) = if l == 0 {
-                        (first_column(vl), first_column(vr))
+                        (vl, vr)
                     } else {
                         (Matrix2::zeros(), Matrix2::zeros())
                     };

@@ -157,12 +157,16 @@ pub trait BalanceLaw<T: Real> {
         Matrix2::new(r[(1, 1)], -r[(0, 1)], -r[(1, 0)], r[(0, 0)]) / det
     }
 
-    /// A one-parameter family of steady states u*(z; θ) of the law, which
-    /// the well-balanced discretisation ([`crate::numerics::well_balanced`])
-    /// preserves exactly: the member with parameter θ at the point `p` and
-    /// its derivative ∂u*/∂θ there, or `None` where θ has no member. Laws
-    /// without such a family keep the default, `None`.
-    fn equilibrium(&self, _theta: T, _p: &Self::Point) -> Option<(State<T>, State<T>)> {
+    /// A family of steady states u*(z; θ, q) of the law, which the
+    /// well-balanced discretisation ([`crate::numerics::well_balanced`])
+    /// preserves exactly: members whose second component is the constant
+    /// `flow` q (the flux of the first component, constant along a steady
+    /// state), one for each parameter θ. Returns the member at the point `p`
+    /// and its derivative ∂u*/∂θ at fixed q there, or `None` where (θ, q) has
+    /// no member. Members with q = 0 are the states at rest; laws that also
+    /// have moving ones say so with [`BalanceLaw::has_moving_equilibria`].
+    /// Laws without a family keep the default, `None`.
+    fn equilibrium(&self, _theta: T, _flow: T, _p: &Self::Point) -> Option<(State<T>, State<T>)> {
         None
     }
 
@@ -171,6 +175,27 @@ pub trait BalanceLaw<T: Real> {
     /// element's member is fitted), `None` by default.
     fn equilibrium_parameter(&self, _u: &State<T>, _p: &Self::Point) -> Option<T> {
         None
+    }
+
+    /// Whether [`BalanceLaw::equilibrium`] has members with a flow q ≠ 0
+    /// (false by default).
+    fn has_moving_equilibria(&self) -> bool {
+        false
+    }
+
+    /// Flux and source of the part of the law whose steady states the
+    /// members of [`BalanceLaw::equilibrium`] are (the whole law by default;
+    /// a law whose family leaves out, say, a friction term returns the
+    /// balance without it, so that the well-balanced scheme subtracts only
+    /// what the members balance).
+    #[inline]
+    fn equilibrium_flux_and_source(
+        &self,
+        u: &State<T>,
+        du: &State<T>,
+        p: &Self::Point,
+    ) -> (State<T>, State<T>) {
+        self.flux_and_source(u, du, p)
     }
 
     /// Whether `u` lies in the admissible set (finite, and whatever the law

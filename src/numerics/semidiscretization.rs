@@ -400,8 +400,11 @@ where
                     out.push((row, c, d * w * op.end_trace_weight(side, l)));
                 }
                 if let Some(v) = chain {
-                    // the well-balanced trace moves with the mean of A
-                    out.push((row, op.coefficient_index(e, 0, 0), d * w * v[col]));
+                    // the well-balanced trace moves with the element means
+                    for mean in 0..2 {
+                        let c = op.coefficient_index(e, 0, mean);
+                        out.push((row, c, d * w * v[(col, mean)]));
+                    }
                 }
             } else {
                 out.push((row, own[col - 2], d * w));

@@ -9,10 +9,12 @@
 //! that residual element by element (a fluctuation form, after Castro &
 //! Parés 2020 and, for blood flow, Müller, Parés & Toro 2013):
 //!
-//! 1. in every element e the member u*_e = u*(z; θ_e) of the family is
-//!    fitted whose projection w_e has the element mean of the solution's
-//!    first component (for a vessel: the member at rest with the same
-//!    volume);
+//! 1. in every element e the member u*_e = u*(z; θ_e, q_e) of the family
+//!    is fitted whose projection w_e has the element mean of the
+//!    solution's first component, with q_e = 0 ([`Scheme::WellBalanced`]:
+//!    for a vessel, the state at rest with the same volume) or q_e the
+//!    element mean of the second ([`Scheme::WellBalancedMoving`]: the
+//!    steady flow with the same volume and flow);
 //! 2. interface fluxes and end conditions see the traces
 //!    u_h + (u*_e - w_e), i.e. the exact member plus the fluctuation;
 //! 3. the element residual is that of u_h minus that of the member:
@@ -20,20 +22,26 @@
 //!      ∫ (F(u_h) - F(w_e)) ∂z φ_j + ∫ (S(u_h) - S(w_e)) φ_j
 //!      - (F* - F(u*_e)) φ_j at both ends.
 //!
+//! The scheme's solution is u_h + (u*_e - w_e) (what the DG operator's
+//! `state_in` and the solvers' sampling return): exact for members.
+//!
 //! If u_h is the projection of a member, every element fits that member,
 //! each difference vanishes and the reconstructed traces of neighbours
 //! agree, so the numerical flux returns the physical one: the state stays
 //! steady to round-off. What is subtracted is the member's own residual,
-//! which tends to zero with h as fast as the scheme's truncation error, so
-//! order and conservation of the first component (whose flux is the same
-//! on both sides of every interface) are kept.
+//! which tends to zero with h as fast as the scheme's truncation error (of
+//! the balance the members satisfy,
+//! [`BalanceLaw::equilibrium_flux_and_source`]), so order and conservation
+//! of the first component (whose flux is the same on both sides of every
+//! interface) are kept.
 //!
 //! May import: the scalar, [`crate::error`] and the other numerics modules.
 
 use crate::Real;
 use crate::error::NumericsError;
 use crate::numerics::basis::ReferenceElement;
-use crate::numerics::law::{BalanceLaw, State};
+use crate::numerics::law::{BalanceLaw, State, difference_step};
+use nalgebra::Matrix2;
 
 /// The space discretisation: the plain DG scheme or its well-balanced form.
 ///
@@ -49,20 +57,31 @@ pub enum Scheme {
     /// The plain DG scheme (the paper's).
     #[default]
     Plain,
-    /// Steady states of the law's family preserved to round-off (see the
-    /// [module docs](self)); for the blood-flow models, every state at rest.
+    /// Steady states of the law's family at rest preserved to round-off
+    /// (see the [module docs](self)); for the blood-flow models, every state
+    /// at rest ("man at eternal rest").
     WellBalanced,
+    /// The law's moving steady states too: each element fits the member
+    /// with its mean flow; for the blood-flow models, every inviscid steady
+    /// flow of the classical model ("living man"), with the states at rest
+    /// among them.
+    WellBalancedMoving,
 }
 
 impl Scheme {
     /// Every scheme, in the order of [`Scheme::name`]'s list.
-    pub const ALL: [Scheme; 2] = [Scheme::Plain, Scheme::WellBalanced];
+    pub const ALL: [Scheme; 3] = [
+        Scheme::Plain,
+        Scheme::WellBalanced,
+        Scheme::WellBalancedMoving,
+    ];
 
     /// The name used on command lines and in output.
     pub fn name(self) -> &'static str {
         match self {
             Self::Plain => "plain",
             Self::WellBalanced => "well-balanced",
+            Self::WellBalancedMoving => "well-balanced-moving",
         }
     }
 }
@@ -82,6 +101,7 @@ const FIT_ITERATIONS: usize = 50;
 pub(crate) const MAX_POINTS: usize = 64;
 
 /// One element as the fit sees it.
+#[derive(Clone, Copy)]
 pub(crate) struct ElementData<'a, T, P> {
     pub element: &'a ReferenceElement<T>,
     /// The law's coefficients at the element's quadrature points.
@@ -94,6 +114,8 @@ pub(crate) struct ElementData<'a, T, P> {
     pub z: T,
     /// Whether the law's source reads gradients (then ∂z w_e is formed).
     pub gradients: bool,
+    /// The members' flow q (0 for the states at rest).
+    pub flow: T,
 }
 
 /// The member fitted to one element.
@@ -125,7 +147,7 @@ fn member_values<T: Real, L: BalanceLaw<T>>(
     let half = T::of(0.5);
     let (mut g, mut dg) = (T::zero(), T::zero());
     for (q, (p, v)) in d.points.iter().zip(values.iter_mut()).enumerate() {
-        let (s, ds) = law.equilibrium(theta, p)?;
+        let (s, ds) = law.equilibrium(theta, d.flow, p)?;
         *v = s;
         let w = d.element.w_phi[q * m] * half;
         g += s[0] * w;
@@ -201,9 +223,11 @@ fn project_values<T: Real, L: BalanceLaw<T>>(
         offset: [State::zeros(); 2],
     };
     for (k, trace) in [left, right].into_iter().enumerate() {
-        let (exact, _) = law.equilibrium(theta, d.ends[k])?;
+        let (exact, _) = law.equilibrium(theta, d.flow, d.ends[k])?;
         member.exact[k] = exact;
-        member.end_flux[k] = law.flux(&exact, d.ends[k]);
+        member.end_flux[k] = law
+            .equilibrium_flux_and_source(&exact, &State::zeros(), d.ends[k])
+            .0;
         member.offset[k] = exact - trace;
     }
     Some(member)
@@ -246,12 +270,19 @@ pub(crate) fn fit_member<T: Real, L: BalanceLaw<T>>(
     let Some((mut theta, (mut g, mut dg))) = found else {
         unreachable!("a start was found or the fit returned")
     };
+    // the residual of the last iterate: when members are themselves solved
+    // iteratively their means carry round-off, and the fit stops at that
+    // floor once the residual stops falling
+    let mut last = T::infinity();
     for _ in 0..FIT_ITERATIONS {
         if !(dg.abs() > T::zero() && dg.is_finite()) {
             return Err(fail("the member's mean does not depend on its parameter"));
         }
         let step = (g - target) / dg;
-        if step.abs() <= tolerance * (target / dg).abs() {
+        let residual = (g - target).abs();
+        let at_floor = residual >= last && residual <= T::of(64.0) * T::epsilon() * target.abs();
+        last = residual;
+        if step.abs() <= tolerance * (target / dg).abs() || at_floor {
             let mut member = project_values(law, d, theta, states, gradients)
                 .ok_or_else(|| fail("the fitted member does not reach the element's ends"))?;
             member.slope = dg;
@@ -272,65 +303,114 @@ pub(crate) fn fit_member<T: Real, L: BalanceLaw<T>>(
     Err(fail("the fit of the element's member did not converge"))
 }
 
-/// d(u*_e - w_e at the two ends)/d(element mean of the first component)
-/// for the member θ of slope `slope`, by central differences in θ.
-pub(crate) fn offset_derivative<T: Real, L: BalanceLaw<T>>(
+/// u*_e - w_e and its z-derivative at the reference coordinate ξ of the
+/// element (left end `left`, so z = left + (ξ + 1)/(2/h)): what the
+/// well-balanced representation adds to u_h there. ∂z u*_e is a central
+/// difference inside the element. `None` where θ has no member.
+pub(crate) fn member_offset_at<T: Real, L: BalanceLaw<T>>(
     law: &L,
     d: &ElementData<'_, T, L::Point>,
+    theta: T,
+    left: T,
+    xi: T,
+) -> Option<(State<T>, State<T>)> {
+    let e_ref = d.element;
+    let (m, nq) = (e_ref.modes(), e_ref.points());
+    let half = T::of(0.5);
+    let mut values = [State::<T>::zeros(); MAX_POINTS];
+    member_values(law, d, theta, &mut values[..nq])?;
+    let (p, dp) = crate::numerics::basis::legendre(e_ref.degree, xi.as_f64());
+    let (mut w, mut dw) = (State::zeros(), State::zeros());
+    for j in 0..m {
+        let mut c = State::zeros();
+        for (q, v) in values[..nq].iter().enumerate() {
+            c += v * (e_ref.w_phi[q * m + j] * T::of_usize(2 * j + 1) * half);
+        }
+        w += c * T::of(p[j]);
+        dw += c * T::of(dp[j]);
+    }
+    let width = (T::one() + T::one()) / d.inv_half_width;
+    let right = left + width;
+    let z = left + (xi + T::one()) / d.inv_half_width;
+    let exact = |z: T| {
+        law.equilibrium(theta, d.flow, &law.point(z))
+            .map(|(u, _)| u)
+    };
+    let delta = T::difference_step() * width;
+    let (lo, hi) = ((z - delta).max(left), (z + delta).min(right));
+    let slope = (exact(hi)? - exact(lo)?) / (hi - lo);
+    Some((exact(z)? - w, slope - dw * d.inv_half_width))
+}
+
+/// How the fitted member of an element moves with the element means of
+/// both components (the mean of the second matters only for moving
+/// members, `moving`): d(offsets)/d(means) at the two ends into `offset`
+/// and d(member residual)/d(means) into `residual` (m entries), each a
+/// matrix whose columns are the two means; by central differences of
+/// refitted members.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn member_slopes<T: Real, L: BalanceLaw<T>>(
+    law: &L,
+    d: &ElementData<'_, T, L::Point>,
+    t: T,
+    mean: State<T>,
     member: &Member<T>,
-) -> Option<[State<T>; 2]> {
+    moving: bool,
+    offset: &mut [Matrix2<T>; 2],
+    residual: &mut [Matrix2<T>],
+) -> Result<(), NumericsError> {
+    let m = residual.len();
     let nq = d.points.len();
     let mut states = [State::<T>::zeros(); MAX_POINTS];
     let mut gradients = [State::<T>::zeros(); MAX_POINTS];
-    let h = theta_step(member);
-    let up = project_member(
-        law,
-        d,
-        member.theta + h,
-        &mut states[..nq],
-        &mut gradients[..nq],
-    )?;
-    let down = project_member(
-        law,
-        d,
-        member.theta - h,
-        &mut states[..nq],
-        &mut gradients[..nq],
-    )?;
-    let scale = T::one() / ((h + h) * member.slope);
-    Some([0, 1].map(|k| (up.offset[k] - down.offset[k]) * scale))
-}
-
-/// The θ-step of the central differences of a member: the change of θ
-/// that moves the element mean by the difference step.
-pub(crate) fn theta_step<T: Real>(member: &Member<T>) -> T {
-    let dtheta = (member.exact[0][0].abs() / member.slope).abs();
-    T::difference_step() * dtheta.max(T::difference_step() * member.theta.abs())
-}
-
-/// d(member residual)/d(element mean of the first component) into
-/// `slope` (m entries) for the fitted member, by central differences in θ.
-pub(crate) fn residual_derivative<T: Real, L: BalanceLaw<T>>(
-    law: &L,
-    d: &ElementData<'_, T, L::Point>,
-    member: &Member<T>,
-    slope: &mut [State<T>],
-) -> Option<()> {
-    let m = slope.len();
-    let mut up = [State::<T>::zeros(); crate::numerics::basis::MAX_DEGREE + 1];
-    let mut down = up;
-    let h = theta_step(member);
-    member_residual(law, d, member.theta + h, &mut up[..m])?;
-    member_residual(law, d, member.theta - h, &mut down[..m])?;
-    let scale = T::one() / ((h + h) * member.slope);
-    for (s, (u, d)) in slope.iter_mut().zip(up.iter().zip(&down)) {
-        *s = (u - d) * scale;
+    let mut sides = [[State::<T>::zeros(); crate::numerics::basis::MAX_DEGREE + 1]; 2];
+    *offset = [Matrix2::zeros(); 2];
+    residual.iter_mut().for_each(|r| *r = Matrix2::zeros());
+    for col in 0..if moving { 2 } else { 1 } {
+        let h = difference_step(&mean, col);
+        let mut offsets = [[State::<T>::zeros(); 2]; 2];
+        for (side, sign) in [T::one(), -T::one()].into_iter().enumerate() {
+            let mut shifted = mean;
+            shifted[col] += sign * h;
+            let ds = ElementData {
+                flow: if moving { shifted[1] } else { d.flow },
+                ..*d
+            };
+            let fitted = fit_member(
+                law,
+                &ds,
+                t,
+                shifted,
+                Some(member.theta),
+                &mut states[..nq],
+                &mut gradients[..nq],
+            )?;
+            offsets[side] = fitted.offset;
+            member_residual(law, &ds, fitted.theta, &mut sides[side][..m]).ok_or_else(|| {
+                NumericsError::Equilibrium {
+                    t: t.as_f64(),
+                    z: d.z.as_f64(),
+                    mean: [mean[0].as_f64(), mean[1].as_f64()],
+                    reason: "a neighbouring member of the family is missing".into(),
+                }
+            })?;
+        }
+        let scale = T::one() / (h + h);
+        for k in 0..2 {
+            let v = (offsets[0][k] - offsets[1][k]) * scale;
+            offset[k].set_column(col, &v);
+        }
+        for (j, r) in residual.iter_mut().enumerate() {
+            let v = (sides[0][j] - sides[1][j]) * scale;
+            r.set_column(col, &v);
+        }
     }
-    Some(())
+    Ok(())
 }
 
 /// The member's own residual, the part the well-balanced scheme subtracts
-/// from an element's residual (before the mass matrix):
+/// from an element's residual (before the mass matrix), with the flux and
+/// source its members balance ([`BalanceLaw::equilibrium_flux_and_source`]):
 /// Σ_q w_q (F(w) ∂ξ φ_j + (h/2) S(w) φ_j) - F(u*(right)) + (-1)^j F(u*(left)),
 /// for the member θ; `None` where θ has no member.
 pub(crate) fn member_residual<T: Real, L: BalanceLaw<T>>(
@@ -354,7 +434,7 @@ pub(crate) fn member_residual<T: Real, L: BalanceLaw<T>>(
         }
     }
     for q in 0..nq {
-        let (f, s) = law.flux_and_source(&states[q], &gradients[q], &d.points[q]);
+        let (f, s) = law.equilibrium_flux_and_source(&states[q], &gradients[q], &d.points[q]);
         for (j, r) in residual.iter_mut().enumerate().take(m) {
             *r += f * e_ref.w_dphi[q * m + j] + s * (e_ref.w_phi[q * m + j] * h2);
         }
@@ -374,16 +454,19 @@ pub(crate) struct Equilibria<T> {
     pub gradients: Vec<State<T>>,
     pub fluxes: Vec<State<T>>,
     pub sources: Vec<State<T>>,
-    /// For the Jacobian: d(member residual)/d(element mean of the first
-    /// component), [e * m + j], and the same of the offsets.
-    pub residual_slope: Vec<State<T>>,
-    pub offset_slope: Vec<[State<T>; 2]>,
+    /// For the Jacobian: d(member residual)/d(element means), [e * m + j],
+    /// and the same of the offsets (columns: the two means).
+    pub residual_slope: Vec<Matrix2<T>>,
+    pub offset_slope: Vec<[Matrix2<T>; 2]>,
+    /// Whether the members move (their flow is the element mean of the
+    /// second component) or are at rest.
+    pub moving: bool,
 }
 
 impl<T: Real> Equilibria<T> {
     /// Scratch for `ne` elements with `nq` quadrature points and `m` modes
-    /// each.
-    pub fn new(ne: usize, nq: usize, m: usize) -> Self {
+    /// each, for moving members or members at rest.
+    pub fn new(ne: usize, nq: usize, m: usize, moving: bool) -> Self {
         let zero = State::zeros();
         let member = Member {
             theta: T::zero(),
@@ -398,8 +481,9 @@ impl<T: Real> Equilibria<T> {
             gradients: vec![zero; ne * nq],
             fluxes: vec![zero; ne * nq],
             sources: vec![zero; ne * nq],
-            residual_slope: vec![zero; ne * m],
-            offset_slope: vec![[zero; 2]; ne],
+            residual_slope: vec![Matrix2::zeros(); ne * m],
+            offset_slope: vec![[Matrix2::zeros(); 2]; ne],
+            moving,
         }
     }
 }

@@ -202,11 +202,23 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T> for An
         each!(self, m => m.left_eigenvectors(u, p))
     }
     #[inline]
-    fn equilibrium(&self, theta: T, p: &Self::Point) -> Option<(State<T>, State<T>)> {
-        each!(self, m => m.equilibrium(theta, p))
+    fn equilibrium(&self, theta: T, flow: T, p: &Self::Point) -> Option<(State<T>, State<T>)> {
+        each!(self, m => m.equilibrium(theta, flow, p))
     }
     fn equilibrium_parameter(&self, u: &State<T>, p: &Self::Point) -> Option<T> {
         each!(self, m => m.equilibrium_parameter(u, p))
+    }
+    fn has_moving_equilibria(&self) -> bool {
+        each!(self, m => m.has_moving_equilibria())
+    }
+    #[inline]
+    fn equilibrium_flux_and_source(
+        &self,
+        u: &State<T>,
+        du: &State<T>,
+        p: &Self::Point,
+    ) -> (State<T>, State<T>) {
+        each!(self, m => m.equilibrium_flux_and_source(u, du, p))
     }
     fn is_admissible(&self, u: &State<T>, p: &Self::Point) -> bool {
         each!(self, m => m.is_admissible(u, p))

@@ -391,26 +391,113 @@ mod common {
     }
 }
 
+/// The area A < `rest` of the subcritical steady flow with total pressure
+/// p1(A) + k q²/(2 A²) = θ (k = ρ α), by Newton's method safeguarded by a
+/// bracket: f(A) = p1(A) + k q²/(2A²) - θ is positive at the area at rest
+/// and f' > 0 on the subcritical branch. `None` if the flow is too fast
+/// for a subcritical state with this total pressure.
+fn moving_area<T: Real, W: WallLaw<T>>(
+    wall: &W,
+    k: T,
+    theta: T,
+    flow: T,
+    rest: T,
+    p: &W::Point,
+) -> Option<T> {
+    let half = T::of(0.5);
+    let kq2 = k * flow * flow;
+    let (mut lo, mut hi) = (T::zero(), rest);
+    let mut area = rest;
+    for _ in 0..200 {
+        let f = wall.pressure(area, p) + half * kq2 / (area * area) - theta;
+        let df = wall.pressure_derivative(area, p) - kq2 / (area * area * area);
+        if df <= T::zero() || f < T::zero() {
+            // supercritical, or past the root: the root is to the right
+            lo = area;
+        } else {
+            hi = area;
+        }
+        let newton = area - f / df;
+        let next = if df > T::zero() && newton > lo && newton < hi {
+            newton
+        } else {
+            half * (lo + hi)
+        };
+        if (next - area).abs() <= T::of(4.0) * T::epsilon() * area {
+            return (df > T::zero()).then_some(next);
+        }
+        if hi - lo <= T::of(4.0) * T::epsilon() * hi {
+            return None;
+        }
+        area = next;
+    }
+    None
+}
+
 macro_rules! impl_model_common {
     () => {
-        /// The vessel at rest: Q = 0 and p1(A, z) = θ, so that (A/ρ) ∂z p1
-        /// vanishes and both models are steady (every extended term
-        /// carries Q or ∂z Q).
+        /// The inviscid steady flows of the classical model with the
+        /// closure's α: Q = q and p1(A, z) + ρ α q²/(2 A²) = θ (the total
+        /// pressure) on the subcritical branch (α U² < c²). With q = 0
+        /// these are the vessel at rest, p1 = θ, a steady state of both
+        /// models with friction and of every extended term (each carries Q
+        /// or ∂z Q); with q ≠ 0 they balance the inviscid part of the
+        /// classical model ([`BalanceLaw::equilibrium_flux_and_source`]).
         #[inline]
-        fn equilibrium(&self, theta: T, p: &Self::Point) -> Option<(State<T>, State<T>)> {
+        fn equilibrium(&self, theta: T, flow: T, p: &Self::Point) -> Option<(State<T>, State<T>)> {
             let wall = &self.vessel.wall;
-            let area = wall.area(theta, &p.wall)?;
-            let slope = wall.pressure_derivative(area, &p.wall);
+            let rest = wall.area(theta, &p.wall)?;
+            let area = if flow == T::zero() {
+                rest
+            } else {
+                moving_area(
+                    wall,
+                    self.alpha * self.vessel.fluid.density(),
+                    theta,
+                    flow,
+                    rest,
+                    &p.wall,
+                )?
+            };
+            let kinetic =
+                self.alpha * self.vessel.fluid.density() * flow * flow / (area * area * area);
+            let slope = wall.pressure_derivative(area, &p.wall) - kinetic;
             (area > T::zero() && slope > T::zero()).then(|| {
                 (
-                    State::new(area, T::zero()),
+                    State::new(area, flow),
                     State::new(T::one() / slope, T::zero()),
                 )
             })
         }
 
         fn equilibrium_parameter(&self, u: &State<T>, p: &Self::Point) -> Option<T> {
-            Some(self.vessel.wall.pressure(u[0], &p.wall))
+            let velocity = u[1] / u[0];
+            let kinetic =
+                T::of(0.5) * self.alpha * self.vessel.fluid.density() * velocity * velocity;
+            Some(self.vessel.wall.pressure(u[0], &p.wall) + kinetic)
+        }
+
+        fn has_moving_equilibria(&self) -> bool {
+            true
+        }
+
+        /// The inviscid classical model with the closure's α: the flux
+        /// [Q, α Q²/A + I/ρ] and the geometric source S_geo/ρ.
+        #[inline]
+        fn equilibrium_flux_and_source(
+            &self,
+            u: &State<T>,
+            _du: &State<T>,
+            p: &Self::Point,
+        ) -> (State<T>, State<T>) {
+            let wall = &self.vessel.wall;
+            (
+                common::flux(wall, self.inv_density, self.alpha, u, &p.wall),
+                State::new(
+                    T::zero(),
+                    wall.geometric_source(u[0], &p.wall) * self.inv_density,
+                ),
+            )
         }
 
         type Point = VesselPoint<T, W::Point>;

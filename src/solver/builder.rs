@@ -331,8 +331,8 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
             }
         }
         let mut operator = operator;
-        if self.scheme == Scheme::WellBalanced {
-            check_equilibria(operator.law(), operator.end_point(Side::Left))?;
+        if self.scheme != Scheme::Plain {
+            check_equilibria(operator.law(), operator.end_point(Side::Left), self.scheme)?;
         }
         operator.set_scheme(self.scheme);
         let mut system = DgSemidiscretization::new(operator, inlet, outlet)?;
@@ -352,20 +352,36 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
 }
 
 /// An error unless the model has a state at rest at the point `p`, which
-/// the well-balanced scheme needs.
-pub(crate) fn check_equilibria<T: Real, M: Model<T>>(model: &M, p: &M::Point) -> Result<(), Error> {
+/// the well-balanced schemes need, and moving steady states for
+/// [`Scheme::WellBalancedMoving`].
+pub(crate) fn check_equilibria<T: Real, M: Model<T>>(
+    model: &M,
+    p: &M::Point,
+    scheme: Scheme,
+) -> Result<(), Error> {
     let rest = State::new(model.reference_area(p), T::zero());
-    model
+    let at_rest = model
         .equilibrium_parameter(&rest, p)
-        .and_then(|theta| model.equilibrium(theta, p))
-        .map(|_| ())
-        .ok_or_else(|| {
-            Error::Configuration(format!(
-                "the well-balanced scheme needs the states at rest of the model `{}` \
-                 (BalanceLaw::equilibrium), and it has none",
-                model.name()
-            ))
-        })
+        .and_then(|theta| model.equilibrium(theta, T::zero(), p))
+        .is_some();
+    if !at_rest {
+        return Err(Error::Configuration(format!(
+            "the {} scheme needs the states at rest of the model `{}` \
+             (BalanceLaw::equilibrium), and it has none",
+            scheme.name(),
+            model.name()
+        )));
+    }
+    if scheme == Scheme::WellBalancedMoving && !model.has_moving_equilibria() {
+        return Err(Error::Configuration(format!(
+            "the {} scheme needs moving steady states of the model `{}` \
+             (BalanceLaw::has_moving_equilibria), and it has only states at rest: \
+             use Scheme::WellBalanced",
+            scheme.name(),
+            model.name()
+        )));
+    }
+    Ok(())
 }
 
 /// The L2 projection of the initial condition onto the DG space, into the
@@ -394,17 +410,19 @@ where
             let a0 = op.law().reference_area(p);
             let v = match ic {
                 InitialCondition::Rest => State::new(a0, T::zero()),
-                InitialCondition::RestAt(pressure) => match op.law().equilibrium(*pressure, p) {
-                    Some((state, _)) => state,
-                    None => {
-                        return Err(ParameterError::new(
+                InitialCondition::RestAt(pressure) => {
+                    match op.law().equilibrium(*pressure, T::zero(), p) {
+                        Some((state, _)) => state,
+                        None => {
+                            return Err(ParameterError::new(
                             "initial pressure",
                             pressure.as_f64(),
                             "a pressure the wall can hold at rest (positive area) at every point",
                         )
                         .into());
+                        }
                     }
-                },
+                }
                 InitialCondition::UniformFlow(qq) => State::new(a0, *qq),
                 InitialCondition::Function(f) => f(z),
             };

@@ -205,7 +205,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
     /// element interface (within 1e-9 of the element width) the mean of the
     /// two traces is returned.
     pub fn state_at(&self, z: T) -> Result<(State<T>, State<T>), Error> {
-        self.field_at(&self.u, z)
+        state_at(self.operator(), &self.u, z)
     }
 
     /// A DG field given by `coefficients` (laid out like [`Solver::coefficients`])
@@ -310,21 +310,53 @@ where
     F: NumericalFlux<T, M>,
     S: SourceDiscretization<T, M>,
 {
+    located(op, z, |e, xi| op.evaluate_in(coefficients, e, xi))
+}
+
+/// The state `u` of `op` and its z-derivative at z as the scheme represents
+/// it ([`DgOperator::state_in`]), with the interface rule of [`field_at`].
+pub(crate) fn state_at<T, M, F, S>(
+    op: &DgOperator<T, M, F, S>,
+    u: &[T],
+    z: T,
+) -> Result<(State<T>, State<T>), Error>
+where
+    T: Real,
+    M: Model<T>,
+    F: NumericalFlux<T, M>,
+    S: SourceDiscretization<T, M>,
+{
+    located(op, z, |e, xi| op.state_in(u, e, xi))
+}
+
+/// `at(e, ξ)` at z in [0, L]; at an element interface (within 1e-9 of the
+/// element width) the mean of both sides.
+fn located<T, M, F, S>(
+    op: &DgOperator<T, M, F, S>,
+    z: T,
+    at: impl Fn(usize, T) -> (State<T>, State<T>),
+) -> Result<(State<T>, State<T>), Error>
+where
+    T: Real,
+    M: Model<T>,
+    F: NumericalFlux<T, M>,
+    S: SourceDiscretization<T, M>,
+{
     let mesh = op.mesh();
     let e = mesh.locate(z).ok_or_else(|| {
         ParameterError::new("z", z.as_f64(), "a position inside the vessel, [0, L]")
     })?;
     let h2 = mesh.width(e) * T::of(0.5);
     let xi = (z - mesh.nodes()[e]) / h2 - T::one();
-    let here = op.evaluate_in(coefficients, e, xi);
+    let here = at(e, xi);
     // At an interface (up to rounding) the solution is two-valued: use
     // the mean of both traces, so that the result does not depend on
     // which side rounding picked.
     let near = T::resolvable(1e-9);
     let other = if xi > T::one() - near && e + 1 < mesh.elements() {
-        Some(op.evaluate_in(coefficients, e + 1, -T::one()))
+        Some(at(e + 1, -T::one()))
     } else if xi < near - T::one() && e > 0 {
-        Some(op.evaluate_in(coefficients, e - 1, T::one()))
+        Some(at(e - 1, T::one()))
     } else {
         None
     };
@@ -351,7 +383,7 @@ where
     F: NumericalFlux<T, M>,
     S: SourceDiscretization<T, M>,
 {
-    let (u, _) = field_at(op, u, z)?;
+    let (u, _) = state_at(op, u, z)?;
     let model = op.law();
     let p = model.point(z);
     if !model.is_admissible(&u, &p) {

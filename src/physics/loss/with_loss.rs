@@ -264,13 +264,26 @@ impl<T: Real, M: Model<T>, L: PressureLoss<T>> BalanceLaw<T> for WithLoss<M, L> 
         self.model.is_admissible(u, &p.model)
     }
     /// The model's family: a loss vanishes at Q = 0, so the model's states
-    /// at rest stay steady with it.
+    /// at rest stay steady with it; its moving members balance the model's
+    /// part without the loss.
     #[inline]
-    fn equilibrium(&self, theta: T, p: &Self::Point) -> Option<(State<T>, State<T>)> {
-        self.model.equilibrium(theta, &p.model)
+    fn equilibrium(&self, theta: T, flow: T, p: &Self::Point) -> Option<(State<T>, State<T>)> {
+        self.model.equilibrium(theta, flow, &p.model)
     }
     fn equilibrium_parameter(&self, u: &State<T>, p: &Self::Point) -> Option<T> {
         self.model.equilibrium_parameter(u, &p.model)
+    }
+    fn has_moving_equilibria(&self) -> bool {
+        self.model.has_moving_equilibria()
+    }
+    #[inline]
+    fn equilibrium_flux_and_source(
+        &self,
+        u: &State<T>,
+        du: &State<T>,
+        p: &Self::Point,
+    ) -> (State<T>, State<T>) {
+        self.model.equilibrium_flux_and_source(u, du, &p.model)
     }
 }
 
