@@ -24,12 +24,18 @@ fn inlet_wave_speed<M: Model<f64>>(m: &M) -> (f64, f64) {
     (a0, c0)
 }
 
-/// How far a run moved from its initial state: (max |Q| / (A0 c0),
-/// max |p1(t) - p1(0)| / (ρ c0²)) over the samples.
-fn departure(before: &[Sample<f64>], after: &[Sample<f64>], a0: f64, c0: f64) -> (f64, f64) {
+/// How far a run moved from its initial steady state of flow `q`:
+/// (max |Q - q| / (A0 c0), max |p1(t) - p1(0)| / (ρ c0²)) over the samples.
+fn departure(
+    before: &[Sample<f64>],
+    after: &[Sample<f64>],
+    a0: f64,
+    c0: f64,
+    q: f64,
+) -> (f64, f64) {
     let (mut dq, mut dp) = (0.0f64, 0.0f64);
     for (b, a) in before.iter().zip(after) {
-        dq = dq.max(a.flow.abs() / (a0 * c0));
+        dq = dq.max((a.flow - q).abs() / (a0 * c0));
         dp = dp.max((a.pressure - b.pressure).abs() / (RHO * c0 * c0));
     }
     (dq, dp)
@@ -58,7 +64,7 @@ fn at_rest<M: Model<f64> + 'static>(
     solver.advance_steps(steps).unwrap();
     let after = solver.sample(8 * elements).unwrap();
     let (a0, c0) = inlet_wave_speed(solver.model());
-    departure(&before, &after, a0, c0)
+    departure(&before, &after, a0, c0, 0.0)
 }
 
 /// Acceptance: after 10⁴ steps on the paper's mesh (N = 100) the 23, 40 and
@@ -170,7 +176,7 @@ fn network_at_rest(
     let after = sample(&solver);
     let a0 = std::f64::consts::PI * 0.18 * 0.18;
     let c0 = (g * a0.sqrt() / (2.0 * RHO)).sqrt();
-    departure(&before, &after, a0, c0)
+    departure(&before, &after, a0, c0, 0.0)
 }
 
 /// Acceptance: junctions of vessels with different A0 and stiffness at
@@ -490,12 +496,7 @@ fn moving_steady(
     solver.advance_steps(steps).unwrap();
     let after = solver.sample(8 * elements).unwrap();
     let (a0, c0) = inlet_wave_speed(solver.model());
-    let (mut dq, mut dp) = (0.0f64, 0.0f64);
-    for (b, a) in before.iter().zip(&after) {
-        dq = dq.max((a.flow - q).abs() / (a0 * c0));
-        dp = dp.max((a.pressure - b.pressure).abs() / (RHO * c0 * c0));
-    }
-    (dq, dp)
+    departure(&before, &after, a0, c0, q)
 }
 
 /// Acceptance (living man): inviscid steady flows of the classical model
@@ -517,4 +518,51 @@ fn inviscid_steady_flows_stay_steady() {
     let (dq, _) = moving_steady(0.5, 2, 100, 2_000, Scheme::WellBalanced);
     eprintln!("living man 0.5 k=2, the scheme at rest: |Q - q| {dq:.2e}");
     assert!(dq > 1e-8, "{dq:e}");
+}
+
+/// The members the schemes preserve are steady states of the equations,
+/// checked with formulas written here from SPEC §3 and §6 rather than with
+/// the crate's wall law: p1 = G (√A - √A0) with G = h E / ((1 - σ²) R0*² √π),
+/// Q = q and, for the moving members of the inviscid classical model,
+/// Bernoulli's p1 + ρ α U²/2 = θ with α = (γ + 2)/(γ + 1) (the exact first
+/// integral of its steady momentum equation), on the subcritical branch.
+/// (The schemes cancel a member's residual whatever the member is, so this
+/// is what shows that they preserve physical steady states.)
+#[test]
+fn members_are_steady_states() {
+    use std::f64::consts::PI;
+    let model = ClassicalModel::new(cases::stenosis(0.5, 9.0));
+    let g = cases::H * cases::E / ((1.0 - cases::SIGMA.powi(2)) * cases::RMAX.powi(2) * PI.sqrt());
+    let alpha = 11.0 / 10.0;
+    let theta = P_REST;
+    for q in [0.0, 2.29, -2.29, 8.0] {
+        for i in 0..=60 {
+            let z = 0.1 * i as f64;
+            let p = model.point(z);
+            let (u, du) = model.equilibrium(theta, q, &p).unwrap();
+            let (a, a0) = (u[0], model.reference_area(&p));
+            let p1 = g * (a.sqrt() - a0.sqrt());
+            let total = p1 + 0.5 * RHO * alpha * (q / a).powi(2);
+            assert_eq!(u[1], q);
+            assert!(
+                (total - theta).abs() <= 1e-9 * theta,
+                "q={q} z={z}: {total} vs {theta}"
+            );
+            // subcritical: α U² < c², c² = G √A / (2ρ)
+            assert!(
+                alpha * (q / a).powi(2) < g * a.sqrt() / (2.0 * RHO),
+                "q={q} z={z}"
+            );
+            // ∂A/∂θ against a central difference of the relation above
+            let h = 1e-3;
+            let (up, _) = model.equilibrium(theta + h, q, &p).unwrap();
+            let (dn, _) = model.equilibrium(theta - h, q, &p).unwrap();
+            let fd = (up[0] - dn[0]) / (2.0 * h);
+            assert!(
+                (du[0] - fd).abs() <= 1e-6 * fd.abs(),
+                "q={q} z={z}: {} vs {fd}",
+                du[0]
+            );
+        }
+    }
 }

@@ -108,6 +108,15 @@ impl<T: Real> ReferenceElement<T> {
     pub fn points(&self) -> usize {
         self.nodes.len()
     }
+
+    /// The weight of the value at quadrature point q in the L2 projection's
+    /// coefficient j: c_j = Σ_q ((2j + 1)/2) w_q φ_j(ξ_q) u(ξ_q). Every
+    /// projection of the crate forms its coefficients with it, so that the
+    /// same values give the same coefficients to the last bit.
+    #[inline(always)]
+    pub fn projection_weight(&self, q: usize, j: usize) -> T {
+        self.w_phi[q * self.modes() + j] * T::of_usize(2 * j + 1) * T::of(0.5)
+    }
 }
 
 #[cfg(test)]

@@ -283,7 +283,7 @@ where
             return raw;
         }
         let e = self.end_element(side);
-        match self.end_member(e, u) {
+        match self.fitted_member(e, u) {
             Some(member) => raw + member.offset[side as usize],
             None => raw,
         }
@@ -297,9 +297,8 @@ where
             Side::Left => self.element_traces(du, e).0,
             Side::Right => self.element_traces(du, e).1,
         };
-        let m = self.element.modes();
         match self.end_trace_chain(side, u) {
-            Some(chain) => raw + chain * State::new(du[e * m * 2], du[e * m * 2 + 1]),
+            Some(chain) => raw + chain * self.element_mean(du, e),
             None => raw,
         }
     }
@@ -312,13 +311,12 @@ where
     pub fn end_trace_chain(&self, side: Side, u: &[T]) -> Option<Matrix2<T>> {
         let eq = self.equilibria.as_deref()?;
         let e = self.end_element(side);
-        let m = self.element.modes();
-        let mean = State::new(u[e * m * 2], u[e * m * 2 + 1]);
+        let mean = self.element_mean(u, e);
         let mut offset = [Matrix2::zeros(); 2];
-        let mut residual = [Matrix2::zeros(); crate::numerics::basis::MAX_DEGREE + 1];
         let d = self.element_data(e, mean, eq.moving);
-        let found = self.end_member(e, u).and_then(|member| {
-            well_balanced::member_slopes(
+        // the offsets only: no residual slopes
+        let found = self.fitted_member(e, u).and_then(|member| {
+            let slopes = well_balanced::member_slopes(
                 &self.law,
                 &d,
                 T::zero(),
@@ -326,33 +324,37 @@ where
                 &member,
                 eq.moving,
                 &mut offset,
-                &mut residual[..m],
-            )
-            .ok()
+                &mut [],
+            );
+            slopes.ok()
         });
         Some(found.map_or(Matrix2::zeros(), |()| offset[side as usize]))
     }
 
-    /// The fitted member of element `e` of `u` (well-balanced scheme), on
-    /// the stack.
-    fn end_member(&self, e: usize, u: &[T]) -> Option<Member<T>> {
+    /// The member fitted to element `e` of `u` (well-balanced schemes), on
+    /// the stack, from the last stage's member.
+    fn fitted_member(&self, e: usize, u: &[T]) -> Option<Member<T>> {
         let eq = self.equilibria.as_deref()?;
         let nq = self.element.points();
         let mut states = [State::<T>::zeros(); well_balanced::MAX_POINTS];
         let mut gradients = [State::<T>::zeros(); well_balanced::MAX_POINTS];
-        let m = self.element.modes();
-        let mean = State::new(u[e * m * 2], u[e * m * 2 + 1]);
-        let guess = Some(eq.members[e].theta).filter(|_| eq.members[e].slope != T::zero());
+        let mean = self.element_mean(u, e);
         well_balanced::fit_member(
             &self.law,
             &self.element_data(e, mean, eq.moving),
             T::zero(),
             mean,
-            guess,
+            eq.members[e].guess(),
             &mut states[..nq],
             &mut gradients[..nq],
         )
         .ok()
+    }
+
+    /// The element means (coefficient 0 of both components) of element `e`.
+    fn element_mean(&self, u: &[T], e: usize) -> State<T> {
+        let m = self.element.modes();
+        State::new(u[e * m * 2], u[e * m * 2 + 1])
     }
 
     /// Element `e` with the element means `mean` as the well-balanced fit
@@ -375,14 +377,14 @@ where
     /// scheme).
     #[inline(always)]
     fn fit_members(&self, t: T, u: &[T], eq: &mut Equilibria<T>) -> Result<(), NumericsError> {
-        let (m, nq) = (self.element.modes(), self.element.points());
+        let nq = self.element.points();
         let moving = eq.moving;
         let states = eq.states.chunks_exact_mut(nq);
         let gradients = eq.gradients.chunks_exact_mut(nq);
         for (e, ((member, s), g)) in eq.members.iter_mut().zip(states).zip(gradients).enumerate() {
-            let mean = State::new(u[e * m * 2], u[e * m * 2 + 1]);
+            let mean = self.element_mean(u, e);
             // from the member of the last fit: within a step it moves little
-            let guess = (member.slope != T::zero()).then_some(member.theta);
+            let guess = member.guess();
             let data = self.element_data(e, mean, moving);
             *member = well_balanced::fit_member(&self.law, &data, t, mean, guess, s, g)?;
         }
@@ -436,11 +438,9 @@ where
         let Some(eq) = self.equilibria.as_deref() else {
             return (v, d);
         };
-        let m = self.element.modes();
-        let mean = State::new(u[e * m * 2], u[e * m * 2 + 1]);
-        let data = self.element_data(e, mean, eq.moving);
+        let data = self.element_data(e, self.element_mean(u, e), eq.moving);
         let left = self.mesh.nodes()[e];
-        let offset = self.end_member(e, u).and_then(|member| {
+        let offset = self.fitted_member(e, u).and_then(|member| {
             well_balanced::member_offset_at(&self.law, &data, member.theta, left, xi)
         });
         match offset {
@@ -695,23 +695,13 @@ where
                 let (z, state) = (self.z_quad[i], eq.states[i]);
                 return Err(self.inadmissible(t, z, &state));
             }
-            if eq.moving {
-                let points = eq.states.iter().zip(&eq.gradients).zip(&self.points_quad);
-                let out = eq.fluxes.iter_mut().zip(eq.sources.iter_mut());
-                for (((u, du), p), (f, s)) in points.zip(out) {
-                    (*f, *s) = self.law.equilibrium_flux_and_source(u, du, p);
-                }
-            } else {
-                // members at rest: the whole law is what they balance (every
-                // term it adds to the balanced part vanishes at Q = 0)
-                self.law.flux_and_source_batch(
-                    &eq.states,
-                    &eq.gradients,
-                    &self.points_quad,
-                    &mut eq.fluxes,
-                    &mut eq.sources,
-                );
-            }
+            self.law.equilibrium_flux_and_source_batch(
+                &eq.states,
+                &eq.gradients,
+                &self.points_quad,
+                &mut eq.fluxes,
+                &mut eq.sources,
+            );
             for (f, g) in self.fluxes.iter_mut().zip(&eq.fluxes) {
                 *f -= g;
             }
@@ -816,7 +806,7 @@ where
         self.fit_members(t, u, eq)?;
         let m = self.element.modes();
         for e in 0..self.mesh.elements() {
-            let mean = State::new(u[e * m * 2], u[e * m * 2 + 1]);
+            let mean = self.element_mean(u, e);
             let d = self.element_data(e, mean, eq.moving);
             well_balanced::member_slopes(
                 &self.law,
@@ -919,7 +909,7 @@ where
                 }
             }
             if let Some(eq) = eq {
-                // minus the member's residual, moving with the mean of A
+                // minus the member's residual, moving with the element means
                 for j in 0..m {
                     blocks[j * m] -= eq.residual_slope[e * m + j];
                 }
@@ -967,7 +957,7 @@ where
             let (vl, vr) = (chain(i - 1, true), chain(i, false));
             for j in 0..m {
                 for l in 0..m {
-                    // the offsets move with the mean (mode 0 of A) only
+                    // the offsets move with the element means (mode 0) only
                     let (cl, cr) = if l == 0 {
                         (vl, vr)
                     } else {

@@ -198,6 +198,26 @@ pub trait BalanceLaw<T: Real> {
         self.flux_and_source(u, du, p)
     }
 
+    /// [`BalanceLaw::equilibrium_flux_and_source`] at many points at once,
+    /// as [`BalanceLaw::flux_and_source_batch`] does for the whole law (the
+    /// well-balanced DG operator calls it once per right-hand side with
+    /// every quadrature point). The default loops over the pointwise method.
+    #[inline(always)]
+    fn equilibrium_flux_and_source_batch(
+        &self,
+        u: &[State<T>],
+        du: &[State<T>],
+        p: &[Self::Point],
+        flux: &mut [State<T>],
+        source: &mut [State<T>],
+    ) {
+        let n = u.len();
+        let (du, p, flux, source) = (&du[..n], &p[..n], &mut flux[..n], &mut source[..n]);
+        for i in 0..n {
+            (flux[i], source[i]) = self.equilibrium_flux_and_source(&u[i], &du[i], &p[i]);
+        }
+    }
+
     /// Whether `u` lies in the admissible set (finite, and whatever the law
     /// requires, e.g. positive area).
     fn is_admissible(&self, u: &State<T>, p: &Self::Point) -> bool;

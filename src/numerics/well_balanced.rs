@@ -125,12 +125,27 @@ pub(crate) struct Member<T> {
     pub theta: T,
     /// d(element mean of the member's first component)/dθ at θ_e.
     pub slope: T,
-    /// u*_e at the left and right end.
-    pub exact: [State<T>; 2],
-    /// F(u*_e) there.
+    /// F(u*_e) at the left and right end.
     pub end_flux: [State<T>; 2],
     /// u*_e - w_e there (added to the traces).
     pub offset: [State<T>; 2],
+}
+
+impl<T: Real> Member<T> {
+    /// A member not fitted yet (its slope is zero).
+    fn unfitted() -> Self {
+        Self {
+            theta: T::zero(),
+            slope: T::zero(),
+            end_flux: [State::zeros(); 2],
+            offset: [State::zeros(); 2],
+        }
+    }
+
+    /// θ as the start of the next fit, if this member was fitted.
+    pub fn guess(&self) -> Option<T> {
+        (self.slope != T::zero()).then_some(self.theta)
+    }
 }
 
 /// The member θ at the element's quadrature points into `values`, with
@@ -183,13 +198,11 @@ fn project_values<T: Real, L: BalanceLaw<T>>(
 ) -> Option<Member<T>> {
     let e_ref = d.element;
     let (m, nq) = (e_ref.modes(), e_ref.points());
-    let half = T::of(0.5);
     // the coefficients, formed as the initial projection forms them
     let mut c = [State::<T>::zeros(); crate::numerics::basis::MAX_DEGREE + 1];
     for (q, s) in states.iter().enumerate().take(nq) {
         for (j, cj) in c.iter_mut().enumerate().take(m) {
-            let w = e_ref.w_phi[q * m + j] * T::of_usize(2 * j + 1) * half;
-            *cj += s * w;
+            *cj += s * e_ref.projection_weight(q, j);
         }
     }
     let c = &c[..m];
@@ -217,14 +230,10 @@ fn project_values<T: Real, L: BalanceLaw<T>>(
     }
     let mut member = Member {
         theta,
-        slope: T::zero(),
-        exact: [State::zeros(); 2],
-        end_flux: [State::zeros(); 2],
-        offset: [State::zeros(); 2],
+        ..Member::unfitted()
     };
     for (k, trace) in [left, right].into_iter().enumerate() {
         let (exact, _) = law.equilibrium(theta, d.flow, d.ends[k])?;
-        member.exact[k] = exact;
         member.end_flux[k] = law
             .equilibrium_flux_and_source(&exact, &State::zeros(), d.ends[k])
             .0;
@@ -260,15 +269,16 @@ pub(crate) fn fit_member<T: Real, L: BalanceLaw<T>>(
     let start = State::new(target, T::zero());
     let from_mean = || law.equilibrium_parameter(&start, &d.points[nq / 2]);
     let tolerance = T::of(4.0) * T::epsilon();
-    let mut found = guess.and_then(|theta| Some((theta, member_values(law, d, theta, states)?)));
-    if found.is_none() {
-        let theta = from_mean().ok_or_else(|| fail("the law has no family of steady states"))?;
-        let values = member_values(law, d, theta, states)
-            .ok_or_else(|| fail("no member of the family through the element's mean"))?;
-        found = Some((theta, values));
-    }
-    let Some((mut theta, (mut g, mut dg))) = found else {
-        unreachable!("a start was found or the fit returned")
+    let from_guess = guess.and_then(|theta| Some((theta, member_values(law, d, theta, states)?)));
+    let (mut theta, (mut g, mut dg)) = match from_guess {
+        Some(start) => start,
+        None => {
+            let theta =
+                from_mean().ok_or_else(|| fail("the law has no family of steady states"))?;
+            let values = member_values(law, d, theta, states)
+                .ok_or_else(|| fail("no member of the family through the element's mean"))?;
+            (theta, values)
+        }
     };
     // the residual of the last iterate: when members are themselves solved
     // iteratively their means carry round-off, and the fit stops at that
@@ -316,7 +326,6 @@ pub(crate) fn member_offset_at<T: Real, L: BalanceLaw<T>>(
 ) -> Option<(State<T>, State<T>)> {
     let e_ref = d.element;
     let (m, nq) = (e_ref.modes(), e_ref.points());
-    let half = T::of(0.5);
     let mut values = [State::<T>::zeros(); MAX_POINTS];
     member_values(law, d, theta, &mut values[..nq])?;
     let (p, dp) = crate::numerics::basis::legendre(e_ref.degree, xi.as_f64());
@@ -324,7 +333,7 @@ pub(crate) fn member_offset_at<T: Real, L: BalanceLaw<T>>(
     for j in 0..m {
         let mut c = State::zeros();
         for (q, v) in values[..nq].iter().enumerate() {
-            c += v * (e_ref.w_phi[q * m + j] * T::of_usize(2 * j + 1) * half);
+            c += v * e_ref.projection_weight(q, j);
         }
         w += c * T::of(p[j]);
         dw += c * T::of(dp[j]);
@@ -386,6 +395,9 @@ pub(crate) fn member_slopes<T: Real, L: BalanceLaw<T>>(
                 &mut gradients[..nq],
             )?;
             offsets[side] = fitted.offset;
+            if m == 0 {
+                continue;
+            }
             member_residual(law, &ds, fitted.theta, &mut sides[side][..m]).ok_or_else(|| {
                 NumericsError::Equilibrium {
                     t: t.as_f64(),
@@ -468,15 +480,8 @@ impl<T: Real> Equilibria<T> {
     /// each, for moving members or members at rest.
     pub fn new(ne: usize, nq: usize, m: usize, moving: bool) -> Self {
         let zero = State::zeros();
-        let member = Member {
-            theta: T::zero(),
-            slope: T::zero(),
-            exact: [zero; 2],
-            end_flux: [zero; 2],
-            offset: [zero; 2],
-        };
         Self {
-            members: vec![member; ne],
+            members: vec![Member::unfitted(); ne],
             states: vec![zero; ne * nq],
             gradients: vec![zero; ne * nq],
             fluxes: vec![zero; ne * nq],

@@ -220,6 +220,18 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T> for An
     ) -> (State<T>, State<T>) {
         each!(self, m => m.equilibrium_flux_and_source(u, du, p))
     }
+    /// The held model's batch: one choice of model for all points.
+    #[inline(always)]
+    fn equilibrium_flux_and_source_batch(
+        &self,
+        u: &[State<T>],
+        du: &[State<T>],
+        p: &[Self::Point],
+        flux: &mut [State<T>],
+        source: &mut [State<T>],
+    ) {
+        each!(self, m => m.equilibrium_flux_and_source_batch(u, du, p, flux, source))
+    }
     fn is_admissible(&self, u: &State<T>, p: &Self::Point) -> bool {
         each!(self, m => m.is_admissible(u, p))
     }

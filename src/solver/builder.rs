@@ -435,8 +435,7 @@ where
                 });
             }
             for j in 0..m {
-                // c_j = (2j+1)/2 ∫ u φ_j dξ
-                let w = e_ref.w_phi[q * m + j] * T::of_usize(2 * j + 1) * T::of(0.5);
+                let w = e_ref.projection_weight(q, j);
                 u[(e * m + j) * 2] += v[0] * w;
                 u[(e * m + j) * 2 + 1] += v[1] * w;
             }
