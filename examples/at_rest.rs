@@ -4,11 +4,16 @@
 //! the stenosis; the well-balanced scheme keeps the state to round-off.
 //!
 //! ```text
-//! cargo run --release --example at_rest -- [--case 23|40|50] [--degree K]
+//! cargo run --release --example at_rest -- [--case 23|40|50|steps] [--degree K]
 //!     [--elements N] [--steps M] [--scheme plain|well-balanced|well-balanced-moving]
 //!     [--model classical|extended|extended-consistent] [--pressure P]
 //!     [--pulse] [--out DIR]
 //! ```
+//!
+//! `--case steps` is a vessel of 10 cm whose properties jump inside it
+//! (breakpoints): 2 cm at R0 = 0.18 cm, a step down to 0.12 cm for 2 cm, a
+//! step up into the 50 % stenosis (6 cm), and the wall three times stiffer
+//! from z = 4 to 7 cm (a stent whose far edge lies in the stenosis).
 //!
 //! The vessel starts from the projection of the state at rest at the
 //! pressure P (dyn/cm², default 0), with Q = 0 at the inlet and p = P at
@@ -36,16 +41,21 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use bloodflow1d::physics::wall::Stiffness;
 use bloodflow1d::prelude::*;
 use common::{E, H, LENGTH, RHO, RMAX, SIGMA};
 use plotters::prelude::*;
 
 type Paper = AnyModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
+/// The vessel with steps: geometry and wall in pieces.
+type Pieces = Piecewise<std::sync::Arc<dyn Geometry<f64> + Send + Sync>, f64>;
+type Steps = AnyModel<f64, Pieces, SegmentedWall<SqrtAreaWall<f64>, f64>, PowerLawProfile<f64>>;
 
 const HELP: &str = "at_rest: a stenotic vessel at rest, plain versus well-balanced DG
 
 flags:
-  --case C          the paper's stenosis: 23, 40 or 50 (default 50)
+  --case C          the paper's stenosis: 23, 40 or 50 (default 50), or steps:
+                    steps in R0 and in the wall stiffness inside the vessel
   --degree K        polynomial degree (default 1)
   --elements N      elements (default 100, the paper's mesh)
   --steps M         time steps at CFL 0.5 (default 10000)
@@ -89,7 +99,15 @@ fn parse() -> Result<Options, String> {
                 .map_err(|_| format!("{a}: `{v}` is not a whole number"))
         };
         match a.as_str() {
-            "--case" => o.case = value()?,
+            "--case" => {
+                o.case = value()?;
+                if !["23", "40", "50", "steps"].contains(&o.case.as_str()) {
+                    return Err(format!(
+                        "--case must be 23, 40, 50 or steps, not `{}`",
+                        o.case
+                    ));
+                }
+            }
             "--degree" => o.degree = count(value()?)?,
             "--elements" => o.elements = count(value()?)?,
             "--steps" => o.steps = count(value()?)?,
@@ -127,7 +145,8 @@ fn main() {
     }
 }
 
-fn model(o: &Options) -> Result<Paper, Error> {
+/// The paper's stenosis of `--case`.
+fn paper_model(o: &Options) -> Result<Paper, Error> {
     let severity = common::case_severity(&o.case, &[]);
     let vessel = Vessel::new(
         PaperStenosis::new(LENGTH, RMAX, severity)?,
@@ -138,15 +157,38 @@ fn model(o: &Options) -> Result<Paper, Error> {
     Ok(o.model.build(vessel))
 }
 
+/// The vessel with steps of `--case steps`.
+fn steps_model(o: &Options) -> Result<Steps, Error> {
+    let artery = SqrtAreaWall::thin_shell(H, E, SIGMA, RMAX, 0.0)?;
+    let stiffness = match artery.stiffness() {
+        Stiffness::Constant(g) => g,
+        _ => unreachable!("the paper's wall has a constant stiffness"),
+    };
+    let stent = SqrtAreaWall::new(3.0 * stiffness, 0.0)?;
+    let pieces: Vec<std::sync::Arc<dyn Geometry<f64> + Send + Sync>> = vec![
+        std::sync::Arc::new(Uniform::new(2.0, RMAX)?),
+        std::sync::Arc::new(Uniform::new(2.0, 0.12)?),
+        std::sync::Arc::new(PaperStenosis::new(LENGTH, RMAX, 0.5)?),
+    ];
+    let vessel = Vessel::new(
+        Piecewise::new(pieces)?,
+        SegmentedWall::new(vec![(0.0, artery), (4.0, stent), (7.0, artery)])?,
+        PowerLawProfile::from_gamma(9.0)?,
+        Fluid::new(RHO, 0.04)?,
+    )?;
+    Ok(o.model.build(vessel))
+}
+
 /// The solver of the vessel at rest at `o.pressure`, started from `initial`.
-fn solver(
+fn solver<M: Model<f64> + Clone>(
     o: &Options,
+    model: &M,
     scheme: Scheme,
     degree: usize,
     elements: usize,
     initial: InitialCondition<f64>,
-) -> Result<Solver<f64, Paper>, Error> {
-    SolverBuilder::new(model(o)?)
+) -> Result<Solver<f64, M>, Error> {
+    SolverBuilder::new(model.clone())
         .elements(elements)
         .degree(degree)
         .scheme(scheme)
@@ -157,7 +199,7 @@ fn solver(
 }
 
 /// A0 and c0 at the inlet.
-fn inlet_scales(m: &Paper) -> (f64, f64) {
+fn inlet_scales<M: Model<f64>>(m: &M) -> (f64, f64) {
     let inlet = m.point(0.0);
     let a0 = m.reference_area(&inlet);
     let [_, c0] = m.eigenvalues(&State::new(a0, 0.0), &inlet);
@@ -166,11 +208,23 @@ fn inlet_scales(m: &Paper) -> (f64, f64) {
 
 fn run(o: &Options) -> Result<(), Error> {
     std::fs::create_dir_all(&o.out)?;
+    if o.case == "steps" {
+        run_with(o, &steps_model(o)?)
+    } else {
+        run_with(o, &paper_model(o)?)
+    }
+}
+
+fn run_with<M: Model<f64> + Clone + Send + Sync + 'static>(
+    o: &Options,
+    model: &M,
+) -> Result<(), Error> {
     if o.pulse {
-        return pulse(o);
+        return pulse(o, model);
     }
     let mut solver = solver(
         o,
+        model,
         o.scheme,
         o.degree,
         o.elements,
@@ -224,13 +278,14 @@ const PULSE_SAMPLES: usize = 601;
 
 /// The pressure perturbation at `PULSE_END` over the same scheme's
 /// projected state at rest, in units of the amplitude, at 601 points.
-fn pulse_run(
+fn pulse_run<M: Model<f64> + Clone + Send + Sync + 'static>(
     o: &Options,
+    model: &M,
     scheme: Scheme,
     degree: usize,
     elements: usize,
 ) -> Result<Vec<f64>, Error> {
-    let shape = model(o)?;
+    let shape = model.clone();
     let (_, c0) = inlet_scales(&shape);
     let amplitude = 1e-5 * RHO * c0 * c0;
     let p_rest = o.pressure;
@@ -242,6 +297,7 @@ fn pulse_run(
     };
     let rest = solver(
         o,
+        model,
         scheme,
         degree,
         elements,
@@ -249,32 +305,38 @@ fn pulse_run(
     )?;
     let mut s = solver(
         o,
+        model,
         scheme,
         degree,
         elements,
         InitialCondition::Function(std::sync::Arc::new(initial)),
     )?;
     s.advance_to(PULSE_END)?;
+    let length = s.model().length();
     (0..PULSE_SAMPLES)
         .map(|i| {
-            let z = LENGTH * i as f64 / (PULSE_SAMPLES - 1) as f64;
+            let z = length * i as f64 / (PULSE_SAMPLES - 1) as f64;
             Ok((s.evaluate(z)?.pressure - rest.evaluate(z)?.pressure) / amplitude)
         })
         .collect()
 }
 
-fn pulse(o: &Options) -> Result<(), Error> {
+fn pulse<M: Model<f64> + Clone + Send + Sync + 'static>(
+    o: &Options,
+    model: &M,
+) -> Result<(), Error> {
     let started = Instant::now();
-    let reference = pulse_run(o, Scheme::WellBalanced, 4, 400)?;
-    let plain = pulse_run(o, Scheme::Plain, o.degree, o.elements)?;
-    let balanced = pulse_run(o, Scheme::WellBalanced, o.degree, o.elements)?;
+    let reference = pulse_run(o, model, Scheme::WellBalanced, 4, 400)?;
+    let plain = pulse_run(o, model, Scheme::Plain, o.degree, o.elements)?;
+    let balanced = pulse_run(o, model, Scheme::WellBalanced, o.degree, o.elements)?;
     let error = |a: &[f64]| {
         a.iter()
             .zip(&reference)
             .map(|(x, y)| (x - y).abs())
             .fold(0.0, f64::max)
     };
-    let z = |i: usize| LENGTH * i as f64 / (PULSE_SAMPLES - 1) as f64;
+    let length = model.length();
+    let z = |i: usize| length * i as f64 / (PULSE_SAMPLES - 1) as f64;
     let mut csv = String::from("z,reference,plain,well_balanced\n");
     for i in 0..PULSE_SAMPLES {
         csv += &format!(
@@ -289,6 +351,7 @@ fn pulse(o: &Options) -> Result<(), Error> {
     plot_pulse(
         &o.out.join("pulse.svg"),
         o,
+        length,
         &[&reference, &plain, &balanced],
     )
     .map_err(|e| Error::Configuration(format!("could not draw pulse.svg: {e}")))?;
@@ -304,6 +367,7 @@ fn pulse(o: &Options) -> Result<(), Error> {
 fn plot_pulse(
     path: &Path,
     o: &Options,
+    length: f64,
     curves: &[&Vec<f64>; 3],
 ) -> Result<(), Box<dyn std::error::Error>> {
     let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
@@ -311,15 +375,21 @@ fn plot_pulse(
     let mut chart = ChartBuilder::on(&root)
         .caption(
             format!(
-                "Pressure pulse of 1e-5 over the {} % stenosis at rest, t = 2.4 ms (P{}, N = {})",
-                o.case, o.degree, o.elements
+                "Pressure pulse of 1e-5 over the {} at rest, t = 2.4 ms (P{}, N = {})",
+                if o.case == "steps" {
+                    "vessel with steps".to_string()
+                } else {
+                    format!("{} % stenosis", o.case)
+                },
+                o.degree,
+                o.elements
             ),
             ("sans-serif", 20),
         )
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(60)
-        .build_cartesian_2d(0.0..LENGTH, -0.6..1.1)?;
+        .build_cartesian_2d(0.0..length, -0.6..1.1)?;
     chart
         .configure_mesh()
         .x_desc("z [cm]")
@@ -339,7 +409,7 @@ fn plot_pulse(
     for ((curve, label), style) in curves.iter().zip(labels).zip(styles) {
         let points = curve.iter().enumerate().map(|(i, &v)| {
             (
-                LENGTH * i as f64 / (PULSE_SAMPLES - 1) as f64,
+                length * i as f64 / (PULSE_SAMPLES - 1) as f64,
                 v.clamp(-0.6, 1.1),
             )
         });

@@ -148,6 +148,37 @@ pub enum NumericsError {
         /// What failed.
         reason: String,
     },
+    /// A breakpoint of the law's coefficients
+    /// ([`crate::numerics::law::BalanceLaw::breakpoints`]) is not a node of
+    /// the mesh.
+    #[error(
+        "the coefficients jump at z = {z}, which is not a mesh node (nearest node z = \
+         {nearest_node}): give nodes that include it, or a number of elements and let the \
+         builder place them"
+    )]
+    BreakpointOffMesh {
+        /// The breakpoint.
+        z: f64,
+        /// The mesh node nearest to it.
+        nearest_node: f64,
+    },
+    /// Neither trace at a breakpoint could be carried to the other side
+    /// along a steady state of the law's family
+    /// ([`crate::numerics::breakpoint`]).
+    #[error(
+        "no steady state carries the traces across the breakpoint at z = {z}, t = {t} \
+         (left {left:?}, right {right:?})"
+    )]
+    Breakpoint {
+        /// Stage time.
+        t: f64,
+        /// The breakpoint.
+        z: f64,
+        /// The trace from the left.
+        left: [f64; 2],
+        /// The trace from the right.
+        right: [f64; 2],
+    },
     /// The coupling conditions at a junction of domains could not be
     /// solved.
     #[error(
@@ -380,6 +411,42 @@ pub enum Error {
         /// What failed.
         reason: String,
     },
+    /// The vessel's R0 or wall properties jump at z, which is not a mesh
+    /// node.
+    #[error(
+        "the vessel's properties jump at z = {z}, which is not a mesh node (nearest node z = \
+         {nearest_node}): give nodes that include it, or a number of elements and let the \
+         builder place them"
+    )]
+    BreakpointOffMesh {
+        /// The breakpoint.
+        z: f64,
+        /// The mesh node nearest to it.
+        nearest_node: f64,
+    },
+    /// The flow could not be carried across a jump of the vessel's
+    /// properties (a flow that would choke in the narrower side, or a
+    /// state that left the physical range).
+    #[error(
+        "no steady flow carries the state across the jump of the vessel's properties at z = \
+         {z}, t = {t} (left A = {left_area}, Q = {left_flow}; right A = {right_area}, Q = \
+         {right_flow}); check the time step, the mesh and the units, or whether the flow chokes \
+         in the narrower side"
+    )]
+    BreakpointCoupling {
+        /// Stage time.
+        t: f64,
+        /// The breakpoint.
+        z: f64,
+        /// Area of the trace from the left.
+        left_area: f64,
+        /// Flow of the trace from the left.
+        left_flow: f64,
+        /// Area of the trace from the right.
+        right_area: f64,
+        /// Flow of the trace from the right.
+        right_flow: f64,
+    },
     /// A configuration is incomplete or inconsistent.
     #[error("invalid configuration: {0}")]
     Configuration(String),
@@ -408,6 +475,17 @@ impl From<NumericsError> for Error {
                 area: mean[0],
                 flow: mean[1],
                 reason,
+            },
+            NumericsError::BreakpointOffMesh { z, nearest_node } => {
+                Error::BreakpointOffMesh { z, nearest_node }
+            }
+            NumericsError::Breakpoint { t, z, left, right } => Error::BreakpointCoupling {
+                t,
+                z,
+                left_area: left[0],
+                left_flow: left[1],
+                right_area: right[0],
+                right_flow: right[1],
             },
             NumericsError::InDomain { domain, source } => Error::InVessel {
                 vessel: format!("#{domain}"),

@@ -47,10 +47,12 @@ pub mod prelude {
     pub use crate::physics::any_model::{AnyModel, ModelKind};
     pub use crate::physics::closure::{Closure, PowerLawProfile};
     pub use crate::physics::fluid::Fluid;
-    pub use crate::physics::geometry::{Geometry, LinearTaper, PaperStenosis, Tabulated, Uniform};
+    pub use crate::physics::geometry::{
+        Geometry, LinearTaper, PaperStenosis, Piecewise, Tabulated, Uniform,
+    };
     pub use crate::physics::model::{ClassicalModel, ExtendedModel, Model, WallTraction};
     pub use crate::physics::vessel::Vessel;
-    pub use crate::physics::wall::{SqrtAreaWall, WallLaw};
+    pub use crate::physics::wall::{SegmentedWall, SqrtAreaWall, WallLaw};
     pub use crate::solver::{
         InitialCondition, Observer, PeriodicCriterion, Progress, ProgressPrinter, Quantity,
         RunReport, Sample, Solver, SolverBuilder, SteadyCriterion, StopReason,

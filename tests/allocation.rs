@@ -100,6 +100,43 @@ fn rhs_and_time_step_do_not_allocate() {
     assert!(n >= 1 && v.len() == 10);
 }
 
+/// Steps in R0 and in the wall inside the vessel: the coupling across the
+/// breakpoints works on the stack, with every scheme.
+#[test]
+fn steps_across_breakpoints_do_not_allocate() {
+    for scheme in Scheme::ALL {
+        let geometry = Piecewise::new(vec![
+            Uniform::new(2.0, 0.18).unwrap(),
+            Uniform::new(1.0, 0.12).unwrap(),
+            Uniform::new(2.0, 0.18).unwrap(),
+        ])
+        .unwrap();
+        let wall = SegmentedWall::new(vec![
+            (0.0, SqrtAreaWall::new(7.0e6, 0.0).unwrap()),
+            (4.0, SqrtAreaWall::new(2.1e7, 0.0).unwrap()),
+        ])
+        .unwrap();
+        let v = common::cases::stenosis(0.5, 9.0);
+        let v = Vessel::new(geometry, wall, v.closure, v.fluid).unwrap();
+        let mut s = SolverBuilder::new(ExtendedModel::new(v))
+            .scheme(scheme)
+            .elements(50)
+            .degree(2)
+            .inlet(BoundaryCondition::flow(2.29))
+            .outlet(BoundaryCondition::pressure(0.0))
+            .build()
+            .unwrap();
+        assert_eq!(s.operator().breakpoint_nodes().len(), 3);
+        s.step().unwrap(); // warm-up
+        let ((), steps) = count(|| {
+            for _ in 0..20 {
+                s.step().unwrap();
+            }
+        });
+        assert_eq!(steps, 0, "{}: {steps} allocations", scheme.name());
+    }
+}
+
 /// Newton's iterations and its backtracking trials reuse their buffers: with
 /// the simplicial LU (faer's supernodal factorisation allocates working
 /// memory internally at every call) a solve stopped after six iterations

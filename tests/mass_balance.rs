@@ -53,6 +53,40 @@ fn the_well_balanced_schemes_conserve_mass() {
     }
 }
 
+/// Steps in R0 and in the wall stiffness inside the vessel (breakpoints,
+/// issue 12): the coupling across them gives both sides the same mass
+/// flux, for both models and every scheme.
+#[test]
+fn vessels_with_steps_conserve_mass() {
+    let stepped = |extended: bool| {
+        let wide =
+            || Box::new(Uniform::new(2.0, 0.18).unwrap()) as Box<dyn Geometry<f64> + Send + Sync>;
+        let geometry = Piecewise::new(vec![
+            wide(),
+            Box::new(Uniform::new(1.0, 0.12).unwrap()),
+            Box::new(PaperStenosis::new(6.0, 0.18, 0.4).unwrap()),
+        ])
+        .unwrap();
+        let g = 7.0e6;
+        let wall = SegmentedWall::new(vec![
+            (0.0, SqrtAreaWall::new(g, 0.0).unwrap()),
+            (5.0, SqrtAreaWall::new(3.0 * g, 0.0).unwrap()),
+        ])
+        .unwrap();
+        let v = stenosis(0.5, 9.0);
+        let v = Vessel::new(geometry, wall, v.closure, v.fluid).unwrap();
+        if extended {
+            AnyModel::Extended(ExtendedModel::new(v))
+        } else {
+            AnyModel::Classical(ClassicalModel::new(v))
+        }
+    };
+    for scheme in Scheme::ALL {
+        check_with(stepped(false), scheme);
+        check_with(stepped(true), scheme);
+    }
+}
+
 #[test]
 fn classical_model_conserves_mass() {
     check(ClassicalModel::new(stenosis(0.5, 9.0)));

@@ -8,7 +8,6 @@
 
 mod common;
 
-use bloodflow1d::numerics::newton::SteadyProblem;
 use bloodflow1d::numerics::source::{Forced, Pointwise, QuadratureData, SourceDiscretization};
 use bloodflow1d::numerics::time::SemiDiscretization;
 use bloodflow1d::prelude::*;
@@ -64,31 +63,8 @@ fn jacobian_matches_finite_differences_for(scheme: Scheme) {
     .unwrap();
     let u = s.state_vector().to_vec();
     let n = s.degrees_of_freedom();
-    let len = u.len();
     let t = s.time();
-    let op = s.system_mut();
-    let mut triplets = Vec::new();
-    op.jacobian_into(t, &u, &mut triplets).unwrap();
-    let mut dense = vec![0.0; n * n];
-    for (i, j, v) in triplets {
-        dense[i * n + j] += v;
-    }
-    let mut worst = 0.0f64;
-    let mut scale = 0.0f64;
-    for j in 0..n {
-        let h = 1e-6 * u[j].abs().max(1e-6);
-        let (mut up, mut dn) = (u.clone(), u.clone());
-        up[j] += h;
-        dn[j] -= h;
-        let (mut rp, mut rm) = (vec![0.0; len], vec![0.0; len]);
-        op.rhs(t, &up, &mut rp).unwrap();
-        op.rhs(t, &dn, &mut rm).unwrap();
-        for i in 0..n {
-            let fd = (rp[i] - rm[i]) / (2.0 * h);
-            scale = scale.max(fd.abs());
-            worst = worst.max((fd - dense[i * n + j]).abs());
-        }
-    }
+    let (worst, scale) = common::jacobian::against_differences(s.system_mut(), t, &u, n);
     eprintln!(
         "{}: Jacobian vs FD: max difference {worst:e}, max entry {scale:e}",
         scheme.name()

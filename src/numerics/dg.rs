@@ -26,6 +26,7 @@
 use crate::Real;
 use crate::error::NumericsError;
 use crate::numerics::basis::{MAX_DEGREE, ReferenceElement};
+use crate::numerics::breakpoint;
 use crate::numerics::ends::{EndContext, EndFlux, EndState, EndValue, Side};
 use crate::numerics::flux::NumericalFlux;
 use crate::numerics::law::{BalanceLaw, State, difference_step};
@@ -79,8 +80,15 @@ pub struct DgOperator<T: Real, L: BalanceLaw<T>, F, S> {
     z_quad: Vec<T>,
     /// Coefficients at quadrature points, [e * nq + q].
     points_quad: Vec<L::Point>,
-    /// Coefficients at the nodes.
+    /// Coefficients at the nodes (at a breakpoint, the limit from the right).
     points_node: Vec<L::Point>,
+    /// ... and as the nodes are approached from the left (node 0: the same).
+    points_node_left: Vec<L::Point>,
+    /// The nodes at breakpoints of the law's coefficients
+    /// ([`crate::numerics::breakpoint`]), ascending, and per breakpoint the
+    /// left element's flux minus the right one's of the last right-hand side.
+    breakpoint_nodes: Vec<usize>,
+    breakpoint_flux_difference: Vec<State<T>>,
     /// 2/h and h/2 per element.
     inv_half_width: Vec<T>,
     half_width: Vec<T>,
@@ -109,7 +117,12 @@ where
     S: SourceDiscretization<T, L>,
 {
     /// Assembles the operator: precomputes the law's coefficients at every
-    /// quadrature point and node.
+    /// quadrature point and node. Every breakpoint of the law
+    /// ([`BalanceLaw::breakpoints`]) must be a node of the mesh (within
+    /// 1e-12 of the length; the node then takes the breakpoint's
+    /// coefficients from both sides), else
+    /// [`NumericsError::BreakpointOffMesh`] ([`Mesh::uniform_with_breakpoints`]
+    /// builds such meshes).
     pub fn new(
         law: L,
         flux: F,
@@ -117,7 +130,7 @@ where
         mesh: Mesh<T>,
         degree: usize,
         quadrature_points: usize,
-    ) -> Self {
+    ) -> Result<Self, NumericsError> {
         let element = ReferenceElement::new(degree, quadrature_points);
         let ne = mesh.elements();
         let nq = element.points();
@@ -132,8 +145,28 @@ where
             }
         }
         let points_quad = z_quad.iter().map(|&z| law.point(z)).collect();
-        let points_node = mesh.nodes().iter().map(|&z| law.point(z)).collect();
-        Self {
+        let mut points_node: Vec<_> = mesh.nodes().iter().map(|&z| law.point(z)).collect();
+        // the right end as the vessel's interior reaches it (a wall segment
+        // may start exactly at L)
+        points_node[ne] = law.point_from_left(mesh.length());
+        let mut points_node_left = points_node.clone();
+        let mut breakpoints = law.breakpoints();
+        breakpoints.sort_by(|a, b| a.partial_cmp(b).unwrap_or(core::cmp::Ordering::Equal));
+        let mut breakpoint_nodes = mesh.breakpoint_nodes(&breakpoints)?;
+        // breakpoints closer than the node tolerance share a node: its left
+        // side is the first one's left limit, its right side the last one's
+        // right limit
+        for (k, (&i, &z)) in breakpoint_nodes.iter().zip(&breakpoints).enumerate() {
+            if k == 0 || breakpoint_nodes[k - 1] != i {
+                points_node_left[i] = law.point_from_left(z);
+            }
+            points_node[i] = law.point(z);
+        }
+        breakpoint_nodes.dedup();
+        Ok(Self {
+            breakpoint_flux_difference: vec![State::zeros(); breakpoint_nodes.len()],
+            breakpoint_nodes,
+            points_node_left,
             law,
             flux,
             source,
@@ -156,7 +189,7 @@ where
             equilibria: None,
             mesh,
             element,
-        }
+        })
     }
 
     /// Chooses the instruction set of the right-hand side (results do not
@@ -229,9 +262,20 @@ where
     pub fn numerical_flux(&self) -> &F {
         &self.flux
     }
-    /// Law coefficients at the element nodes (node 0 is z = 0, node N is z = L).
+    /// Law coefficients at the element nodes (node 0 is z = 0, node N is
+    /// z = L; at a breakpoint, the limit from the right).
     pub fn node_points(&self) -> &[L::Point] {
         &self.points_node
+    }
+    /// Law coefficients as the element nodes are approached from the left
+    /// (different from [`DgOperator::node_points`] only at breakpoints).
+    pub fn node_points_from_left(&self) -> &[L::Point] {
+        &self.points_node_left
+    }
+    /// The nodes at the breakpoints of the law's coefficients, ascending
+    /// (see [`crate::numerics::breakpoint`]).
+    pub fn breakpoint_nodes(&self) -> &[usize] {
+        &self.breakpoint_nodes
     }
     /// The law's coefficients at one end.
     pub fn end_point(&self, side: Side) -> &L::Point {
@@ -365,7 +409,7 @@ where
         ElementData {
             element: &self.element,
             points: &self.points_quad[e * nq..(e + 1) * nq],
-            ends: [&self.points_node[e], &self.points_node[e + 1]],
+            ends: [&self.points_node[e], &self.points_node_left[e + 1]],
             inv_half_width: self.inv_half_width[e],
             z: self.mesh.nodes()[e] + self.half_width[e],
             gradients: self.law.source_uses_gradient(),
@@ -557,7 +601,7 @@ where
         }
         if let Some(i) = self
             .law
-            .first_inadmissible(&self.right_trace, &self.points_node[1..])
+            .first_inadmissible(&self.right_trace, &self.points_node_left[1..])
         {
             return Err(self.inadmissible(t, nodes[i + 1], &self.right_trace[i]));
         }
@@ -585,7 +629,6 @@ where
             &mut self.interface_flux[1..ne],
             &mut self.interface_speed[1..ne],
         );
-        let max_speed = lane_max(&self.interface_speed);
 
         // A gradient-dependent source N(u) ∂z u also sees the jumps of u_h:
         // the interface delta N(ū) [u] is shared equally by the two
@@ -627,9 +670,64 @@ where
                 *g = n * (ur - ul) * half;
             }
         }
+        // the nodes where the coefficients jump replace what was formed
+        // there with a single point
+        for (k, &i) in self.breakpoint_nodes.iter().enumerate() {
+            let c = self.breakpoint_coupling(t, i)?;
+            self.interface_flux[i] = c.right_flux;
+            self.interface_speed[i] = c.speed;
+            self.interface_jump[i] = c.jump;
+            self.breakpoint_flux_difference[k] = c.left_flux - c.right_flux;
+        }
+        let max_speed = lane_max(&self.interface_speed);
 
         self.volume_terms::<MD>(t, u, du, gradients)?;
+        // the left element of a breakpoint sees its own flux there
+        let half = T::of(0.5);
+        for (k, &i) in self.breakpoint_nodes.iter().enumerate() {
+            let e = i - 1;
+            let difference = self.breakpoint_flux_difference[k];
+            let out = &mut du[e * MD * 2..(e + 1) * MD * 2];
+            for j in 0..MD {
+                let sc = T::of_usize(2 * j + 1) * half * self.inv_half_width[e];
+                out[2 * j] -= difference[0] * sc;
+                out[2 * j + 1] -= difference[1] * sc;
+            }
+        }
         Ok(max_speed)
+    }
+
+    /// The coupling across the breakpoint at interior node i of the traces
+    /// of the last [`DgOperator::traces`].
+    fn breakpoint_coupling(
+        &self,
+        t: T,
+        i: usize,
+    ) -> Result<breakpoint::Coupling<T>, NumericsError> {
+        let (ul, ur) = (self.right_trace[i - 1], self.left_trace[i]);
+        self.coupling_of(&ul, &ur, i)
+            .ok_or_else(|| NumericsError::Breakpoint {
+                t: t.as_f64(),
+                z: self.mesh.nodes()[i].as_f64(),
+                left: [ul[0].as_f64(), ul[1].as_f64()],
+                right: [ur[0].as_f64(), ur[1].as_f64()],
+            })
+    }
+
+    /// The coupling of the traces `ul`, `ur` across the breakpoint at node i.
+    fn coupling_of(
+        &self,
+        ul: &State<T>,
+        ur: &State<T>,
+        i: usize,
+    ) -> Option<breakpoint::Coupling<T>> {
+        breakpoint::couple(
+            &self.law,
+            &self.flux,
+            ul,
+            ur,
+            [&self.points_node_left[i], &self.points_node[i]],
+        )
     }
 
     /// Volume, source and lifting terms of every element for MD = k + 1 modes,
@@ -952,6 +1050,15 @@ where
             } else {
                 (Matrix2::zeros(), Matrix2::zeros())
             };
+            // at a breakpoint each side has its own flux, and the jump term
+            // sees the scheme's traces (see finish_modes)
+            let at_breakpoint = self.breakpoint_nodes.binary_search(&i).is_ok();
+            let (left_side, right_side, (gl, gr)) = if at_breakpoint {
+                let (ul, ur) = (trace(i - 1, true), trace(i, false));
+                self.breakpoint_jacobian(t, &ul, &ur, i)?
+            } else {
+                ((dl, dr), (dl, dr), (gl, gr))
+            };
             // element i-1 (right end, φ_j(1) = 1): -(F* - G)
             // element i (left end, φ_j(-1) = (-1)^j): +(F* + G) (-1)^j
             let (vl, vr) = (chain(i - 1, true), chain(i, false));
@@ -966,11 +1073,17 @@ where
                     // d(trace)/d(coefficient): the raw weight, plus the
                     // offset's chain for the flux's reconstructed traces
                     let (tl, tr) = (Matrix2::identity(), Matrix2::identity() * sign(l));
-                    let (fl, fr) = (dl * (tl + cl), dr * (tr + cr));
-                    let (gl, gr) = (gl * tl, gr * tr);
+                    let (jl, jr) = if at_breakpoint {
+                        (tl + cl, tr + cr)
+                    } else {
+                        (tl, tr)
+                    };
+                    let (gl, gr) = (gl * jl, gr * jr);
+                    let (fl, fr) = (left_side.0 * (tl + cl), left_side.1 * (tr + cr));
                     let s_left = row_scale(i - 1, j);
                     push_block(out, i - 1, j, i - 1, l, &((gl - fl) * s_left));
                     push_block(out, i - 1, j, i, l, &((gr - fr) * s_left));
+                    let (fl, fr) = (right_side.0 * (tl + cl), right_side.1 * (tr + cr));
                     let s_right = row_scale(i, j) * sign(j);
                     push_block(out, i, j, i - 1, l, &((fl + gl) * s_right));
                     push_block(out, i, j, i, l, &((fr + gr) * s_right));
@@ -978,6 +1091,54 @@ where
             }
         }
         Ok(())
+    }
+
+    /// The derivatives of the coupling at the breakpoint node i by the
+    /// traces `ul`, `ur` (central differences): (∂F*_L/∂u_L, ∂F*_L/∂u_R),
+    /// the same of F*_R, and of the jump term.
+    #[allow(clippy::type_complexity)]
+    fn breakpoint_jacobian(
+        &self,
+        t: T,
+        ul: &State<T>,
+        ur: &State<T>,
+        i: usize,
+    ) -> Result<
+        (
+            (Matrix2<T>, Matrix2<T>),
+            (Matrix2<T>, Matrix2<T>),
+            (Matrix2<T>, Matrix2<T>),
+        ),
+        NumericsError,
+    > {
+        let fail = || NumericsError::Breakpoint {
+            t: t.as_f64(),
+            z: self.mesh.nodes()[i].as_f64(),
+            left: [ul[0].as_f64(), ul[1].as_f64()],
+            right: [ur[0].as_f64(), ur[1].as_f64()],
+        };
+        let mut d = [[Matrix2::<T>::zeros(); 2]; 3];
+        for side in 0..2 {
+            let u = if side == 0 { ul } else { ur };
+            for c in 0..2 {
+                let h = difference_step(u, c);
+                let mut shifted = [[*ul, *ur]; 2];
+                shifted[0][side][c] += h;
+                shifted[1][side][c] -= h;
+                let [up, dn] = shifted.map(|[l, r]| self.coupling_of(&l, &r, i));
+                let (up, dn) = (up.ok_or_else(fail)?, dn.ok_or_else(fail)?);
+                let scale = T::one() / (h + h);
+                d[0][side].set_column(c, &((up.left_flux - dn.left_flux) * scale));
+                d[1][side].set_column(c, &((up.right_flux - dn.right_flux) * scale));
+                d[2][side].set_column(c, &((up.jump - dn.jump) * scale));
+            }
+        }
+        let [f_left, f_right, jump] = d;
+        Ok((
+            (f_left[0], f_left[1]),
+            (f_right[0], f_right[1]),
+            (jump[0], jump[1]),
+        ))
     }
 
     /// The element at one end (0 or N - 1).

@@ -26,8 +26,23 @@ pub trait BalanceLaw<T: Real> {
     /// Coefficients at one location (precomputed once per quadrature point).
     type Point: Copy + core::fmt::Debug + Send + Sync;
 
-    /// Precomputes the coefficients at z.
+    /// Precomputes the coefficients at z (at a breakpoint, the limit from
+    /// the right).
     fn point(&self, z: T) -> Self::Point;
+
+    /// The positions in (0, L) where the coefficients jump, ascending
+    /// (empty by default). The DG operator needs a mesh node at each and
+    /// couples the two sides there through the law's family of steady
+    /// states ([`crate::numerics::breakpoint`]).
+    fn breakpoints(&self) -> Vec<T> {
+        Vec::new()
+    }
+
+    /// The coefficients as z is approached from the left (the same as
+    /// [`BalanceLaw::point`] except at a breakpoint).
+    fn point_from_left(&self, z: T) -> Self::Point {
+        self.point(z)
+    }
 
     /// Length of the domain, [0, L].
     fn length(&self) -> T;

@@ -8,6 +8,7 @@
 //! [`crate::physics`], [`crate::boundary`] or [`crate::solver`].
 
 pub mod basis;
+pub mod breakpoint;
 pub mod dg;
 pub mod ends;
 pub mod flux;

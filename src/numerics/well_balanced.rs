@@ -341,9 +341,17 @@ pub(crate) fn member_offset_at<T: Real, L: BalanceLaw<T>>(
     let width = (T::one() + T::one()) / d.inv_half_width;
     let right = left + width;
     let z = left + (xi + T::one()) / d.inv_half_width;
+    // at the element's ends its own end points: there the coefficients
+    // may jump (a breakpoint), and the element sees its own side
     let exact = |z: T| {
-        law.equilibrium(theta, d.flow, &law.point(z))
-            .map(|(u, _)| u)
+        let member = if z == left {
+            law.equilibrium(theta, d.flow, d.ends[0])
+        } else if z == right {
+            law.equilibrium(theta, d.flow, d.ends[1])
+        } else {
+            law.equilibrium(theta, d.flow, &law.point(z))
+        };
+        member.map(|(u, _)| u)
     };
     let delta = T::difference_step() * width;
     let (lo, hi) = ((z - delta).max(left), (z + delta).min(right));

@@ -134,6 +134,12 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T> for An
     fn point(&self, z: T) -> Self::Point {
         each!(self, m => m.point(z))
     }
+    fn point_from_left(&self, z: T) -> Self::Point {
+        each!(self, m => m.point_from_left(z))
+    }
+    fn breakpoints(&self) -> Vec<T> {
+        each!(self, m => m.breakpoints())
+    }
     fn length(&self) -> T {
         each!(self, m => m.length())
     }

@@ -43,6 +43,25 @@ pub trait Geometry<T: Real> {
     fn radius_second_derivative(&self, z: T) -> T {
         radius_derivatives_by_differences(self, z).1
     }
+    /// The positions in (0, L) where R0 or one of its derivatives jumps
+    /// (a step, a kink), ascending; empty by default (a smooth R0). There
+    /// [`Geometry::radius`] and its derivatives give the limit from the
+    /// right and [`Geometry::left_limit`] the limit from the left. The
+    /// solvers place mesh nodes at breakpoints and couple the two sides
+    /// through the law's steady states
+    /// ([`crate::numerics::breakpoint`]).
+    fn breakpoints(&self) -> Vec<T> {
+        Vec::new()
+    }
+    /// (R0, R0', R0'') as z is approached from the left: the values at z
+    /// except at a breakpoint.
+    fn left_limit(&self, z: T) -> [T; 3] {
+        [
+            self.radius(z),
+            self.radius_derivative(z),
+            self.radius_second_derivative(z),
+        ]
+    }
 }
 
 /// (R0', R0'') at z by fourth-order differences of R0 that sample only
@@ -121,6 +140,12 @@ macro_rules! delegate_geometry {
             }
             fn radius_second_derivative(&self, z: T) -> T {
                 (**self).radius_second_derivative(z)
+            }
+            fn breakpoints(&self) -> Vec<T> {
+                (**self).breakpoints()
+            }
+            fn left_limit(&self, z: T) -> [T; 3] {
+                (**self).left_limit(z)
             }
         }
     )*};
@@ -375,6 +400,124 @@ impl<T: Real> Geometry<T> for Tabulated<T> {
     }
 }
 
+/// Pieces joined end to end: piece k, of length L_k, covers
+/// [s_k, s_k + L_k] with s_0 = 0 and s_(k+1) = s_k + L_k, and is evaluated
+/// at z - s_k. The joints are breakpoints ([`Geometry::breakpoints`]): R0
+/// may step there (a sudden contraction or expansion, a stent's edge), and
+/// each side keeps its own derivatives, by differences within its own
+/// piece where the piece gives none. Pieces of different types join as
+/// `Arc<dyn Geometry<T> + Send + Sync>`.
+///
+/// ```
+/// use bloodflow1d::physics::geometry::{Geometry, Piecewise, Uniform};
+/// // a step stenosis: 2 cm at R0 = 0.18, 1 cm at 0.12, 2 cm at 0.18
+/// let g = Piecewise::new(vec![
+///     Uniform::new(2.0, 0.18)?,
+///     Uniform::new(1.0, 0.12)?,
+///     Uniform::new(2.0, 0.18)?,
+/// ])?;
+/// assert_eq!(g.length(), 5.0);
+/// assert_eq!(g.breakpoints(), vec![2.0, 3.0]);
+/// assert_eq!(g.radius(2.0), 0.12); // the limit from the right
+/// assert_eq!(g.left_limit(2.0)[0], 0.18);
+/// # Ok::<(), bloodflow1d::error::ParameterError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Piecewise<G, T> {
+    pieces: Vec<G>,
+    /// s_k, and L at the end.
+    starts: Vec<T>,
+    /// Each piece's own breakpoints, in its own coordinate.
+    inner: Vec<Vec<T>>,
+}
+
+impl<T: Real, G: Geometry<T>> Piecewise<G, T> {
+    /// Joins at least one piece (each of positive, finite length).
+    pub fn new(pieces: Vec<G>) -> Result<Self, ParameterError> {
+        if pieces.is_empty() {
+            return Err(ParameterError::new(
+                "pieces.len()",
+                0.0,
+                "at least one piece",
+            ));
+        }
+        let mut starts = vec![T::zero()];
+        for piece in &pieces {
+            let l = check_length(piece.length())?;
+            let end = starts[starts.len() - 1] + l;
+            starts.push(end);
+        }
+        let inner = pieces.iter().map(|p| p.breakpoints()).collect();
+        Ok(Self {
+            pieces,
+            starts,
+            inner,
+        })
+    }
+
+    /// z in the coordinate of piece k, onto the piece's own breakpoint
+    /// where z is one shifted by s_k (the shift rounds, and the sides of a
+    /// breakpoint must stay apart).
+    fn local(&self, k: usize, z: T) -> T {
+        let x = z - self.starts[k];
+        let tolerance = T::of(8.0) * T::epsilon() * self.length();
+        self.inner[k]
+            .iter()
+            .copied()
+            .find(|&b| (b + self.starts[k] - z).abs() <= tolerance)
+            .unwrap_or(x)
+    }
+
+    /// The pieces.
+    pub fn pieces(&self) -> &[G] {
+        &self.pieces
+    }
+
+    /// The piece containing z, closed on the left (the last one from L on),
+    /// and z in its own coordinate.
+    fn locate(&self, z: T) -> (&G, T) {
+        let n = self.pieces.len();
+        let k = self.starts[1..n].partition_point(|&s| s <= z);
+        (&self.pieces[k], self.local(k, z))
+    }
+}
+
+impl<T: Real, G: Geometry<T>> Geometry<T> for Piecewise<G, T> {
+    fn length(&self) -> T {
+        self.starts[self.pieces.len()]
+    }
+    fn radius(&self, z: T) -> T {
+        let (g, x) = self.locate(z);
+        g.radius(x)
+    }
+    fn radius_derivative(&self, z: T) -> T {
+        let (g, x) = self.locate(z);
+        g.radius_derivative(x)
+    }
+    fn radius_second_derivative(&self, z: T) -> T {
+        let (g, x) = self.locate(z);
+        g.radius_second_derivative(x)
+    }
+    fn breakpoints(&self) -> Vec<T> {
+        let n = self.pieces.len();
+        let mut out = Vec::new();
+        for (k, piece) in self.pieces.iter().enumerate() {
+            // a piece's own breakpoints, then its joint with the next
+            out.extend(piece.breakpoints().into_iter().map(|b| b + self.starts[k]));
+            if k + 1 < n {
+                out.push(self.starts[k + 1]);
+            }
+        }
+        out
+    }
+    fn left_limit(&self, z: T) -> [T; 3] {
+        let n = self.pieces.len();
+        // the piece containing z, closed on the right
+        let k = self.starts[1..n].partition_point(|&s| s < z);
+        self.pieces[k].left_limit(self.local(k, z))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -446,5 +589,71 @@ mod tests {
         assert!(Tabulated::new(&[0.0, 1.0, 1.0], &[1.0, 1.0, 1.0]).is_err());
         assert!(Tabulated::new(&[0.0, 1.0, 2.0], &[1.0, -1.0, 1.0]).is_err());
         assert!(Tabulated::new(&[0.1, 1.0, 2.0], &[1.0, 1.0, 1.0]).is_err());
+    }
+
+    #[test]
+    fn pieces_join_with_their_own_limits_on_each_side() {
+        let taper = LinearTaper::<f64>::new(1.0, 0.2, 0.1).unwrap();
+        let flat = LinearTaper::new(2.0, 0.15, 0.15).unwrap();
+        let g = Piecewise::new(vec![taper, flat, taper]).unwrap();
+        assert_eq!(g.length(), 4.0);
+        assert_eq!(g.breakpoints(), vec![1.0, 3.0]);
+        // right limits at the joints, left limits from the piece before
+        assert_eq!(g.radius(1.0), 0.15);
+        assert_eq!(g.left_limit(1.0), [0.1, -0.1, 0.0]);
+        assert_eq!(g.radius(3.0), 0.2);
+        assert_eq!(g.radius_derivative(3.0), -0.1);
+        assert_eq!(g.left_limit(3.0), [0.15, 0.0, 0.0]);
+        // inside a piece, its own coordinate
+        assert!((g.radius(3.5) - 0.15).abs() < 1e-15);
+        assert!((g.radius(0.5) - 0.15).abs() < 1e-15);
+        assert_eq!(g.radius(4.0), 0.1);
+        assert!(Piecewise::<Uniform<f64>, f64>::new(vec![]).is_err());
+    }
+
+    #[test]
+    fn nested_pieces_keep_the_sides_of_their_breakpoints() {
+        // the inner joint at 0.1 lies at 0.2 + 0.1 in the outer coordinate,
+        // which rounds: (0.2 + 0.1) - 0.2 != 0.1
+        type Shared = std::sync::Arc<dyn Geometry<f64> + Send + Sync>;
+        let inner = Piecewise::new(vec![
+            Uniform::new(0.1, 0.3).unwrap(),
+            Uniform::new(0.9, 0.2).unwrap(),
+        ])
+        .unwrap();
+        let pieces: Vec<Shared> = vec![
+            std::sync::Arc::new(Uniform::new(0.2, 0.3).unwrap()),
+            std::sync::Arc::new(inner),
+        ];
+        let g = Piecewise::new(pieces).unwrap();
+        let b = g.breakpoints();
+        assert_eq!(b.len(), 2);
+        assert_ne!(b[1] - 0.2, 0.1);
+        assert_eq!(g.left_limit(b[1])[0], 0.3);
+        assert_eq!(g.radius(b[1]), 0.2);
+    }
+
+    #[test]
+    fn differences_in_a_piece_stay_in_the_piece() {
+        // a piece without analytic derivatives next to a step
+        struct Parabola;
+        impl Geometry<f64> for Parabola {
+            fn length(&self) -> f64 {
+                1.0
+            }
+            fn radius(&self, z: f64) -> f64 {
+                0.2 + 0.05 * z * z
+            }
+        }
+        type Shared = std::sync::Arc<dyn Geometry<f64> + Send + Sync>;
+        let first: Shared = std::sync::Arc::new(Parabola);
+        let second: Shared = std::sync::Arc::new(Uniform::new(1.0, 0.5).unwrap());
+        let g = Piecewise::new(vec![first, second]).unwrap();
+        // R0' = 0.1 z, R0'' = 0.1 up to the joint, from the left
+        let [r, d1, d2] = g.left_limit(1.0);
+        assert!((r - 0.25).abs() < 1e-15);
+        assert!((d1 - 0.1).abs() < 1e-9, "{d1}");
+        assert!((d2 - 0.1).abs() < 1e-6, "{d2}");
+        assert_eq!(g.radius_derivative(1.0), 0.0);
     }
 }

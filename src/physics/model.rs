@@ -506,6 +506,14 @@ macro_rules! impl_model_common {
             self.vessel.point(z)
         }
 
+        fn point_from_left(&self, z: T) -> Self::Point {
+            self.vessel.point_from_left(z)
+        }
+
+        fn breakpoints(&self) -> Vec<T> {
+            self.vessel.breakpoints()
+        }
+
         fn length(&self) -> T {
             self.vessel.length()
         }

@@ -59,6 +59,15 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> Vessel<T, G, W, C> {
             let z = l * T::of_usize(i) / T::of_usize(GEOMETRY_CHECKS - 1);
             v.check_point(z)?;
         }
+        for z in v.breakpoints() {
+            let [r, d1, d2] = v.geometry.left_limit(z);
+            if !(r > T::zero() && r.is_finite() && d1.is_finite() && d2.is_finite()) {
+                return Err(Error::InvalidGeometry {
+                    z: z.as_f64(),
+                    radius: r.as_f64(),
+                });
+            }
+        }
         Ok(v)
     }
 
@@ -87,9 +96,33 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> Vessel<T, G, W, C> {
         T::of(2.0) * T::PI() * self.closure.wall_shear_factor() * self.fluid.kinematic_viscosity()
     }
 
-    /// Precomputes the data at z.
+    /// Precomputes the data at z (at a breakpoint, the limit from the right).
     pub fn point(&self, z: T) -> VesselPoint<T, W::Point> {
-        let geometry = GeometryPoint::of(&self.geometry, z);
+        self.point_of(GeometryPoint::of(&self.geometry, z))
+    }
+
+    /// The data as z is approached from the left (the same as
+    /// [`Vessel::point`] except at a breakpoint).
+    pub fn point_from_left(&self, z: T) -> VesselPoint<T, W::Point> {
+        self.point_of(GeometryPoint::left_limit(&self.geometry, z))
+    }
+
+    /// The breakpoints of the geometry and of the wall in (0, L),
+    /// ascending, each once: where R0, its derivatives or the wall's
+    /// properties may jump. Those within 1e-12 L of an end are left out
+    /// (the end sees the vessel's inside).
+    pub fn breakpoints(&self) -> Vec<T> {
+        let l = self.length();
+        let margin = T::resolvable(1e-12) * l;
+        let mut out: Vec<T> = self.geometry.breakpoints();
+        out.extend(self.wall.breakpoints());
+        out.retain(|&z| z > margin && z < l - margin);
+        out.sort_by(|a, b| a.partial_cmp(b).unwrap_or(core::cmp::Ordering::Equal));
+        out.dedup();
+        out
+    }
+
+    fn point_of(&self, geometry: GeometryPoint<T>) -> VesselPoint<T, W::Point> {
         let r = geometry.radius;
         let d1 = geometry.radius_derivative;
         let d2 = geometry.radius_second_derivative;

@@ -275,7 +275,10 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
                 }
                 mesh
             }
-            (None, n) => Mesh::uniform(length, n.unwrap_or(100))?,
+            // nodes at the vessel's breakpoints, where its properties jump
+            (None, n) => {
+                Mesh::uniform_with_breakpoints(length, n.unwrap_or(100), &self.model.breakpoints())?
+            }
         };
         if self.degree > MAX_DEGREE {
             return Err(ParameterError::new(
@@ -314,7 +317,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
             .ok_or_else(|| Error::Configuration("no outlet boundary condition given".into()))?;
         inlet.validate("inlet")?;
         outlet.validate("outlet")?;
-        let operator = DgOperator::new(self.model, self.flux, self.source, mesh, self.degree, nq);
+        let operator = DgOperator::new(self.model, self.flux, self.source, mesh, self.degree, nq)?;
         // Geometry and coefficients must be valid wherever they are used.
         for (z, p) in operator
             .quadrature_z()
@@ -333,6 +336,22 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
         let mut operator = operator;
         if self.scheme != Scheme::Plain {
             check_equilibria(operator.law(), operator.end_point(Side::Left), self.scheme)?;
+        } else if !operator.breakpoint_nodes().is_empty() {
+            // the coupling across a jump of the properties carries traces
+            // along the model's steady states
+            check_equilibria(
+                operator.law(),
+                operator.end_point(Side::Left),
+                Scheme::WellBalanced,
+            )
+            .map_err(|_| {
+                Error::Configuration(format!(
+                    "the properties of the vessel jump at a breakpoint, and the coupling \
+                         across it needs the states at rest of the model `{}` \
+                         (BalanceLaw::equilibrium), which it has not",
+                    operator.law().name()
+                ))
+            })?;
         }
         operator.set_scheme(self.scheme);
         let mut system = DgSemidiscretization::new(operator, inlet, outlet)?;

@@ -203,7 +203,9 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
 
     /// The discrete state (A, Q) and its z-derivative at z in [0, L]. At an
     /// element interface (within 1e-9 of the element width) the mean of the
-    /// two traces is returned.
+    /// two traces is returned, except at a breakpoint of the vessel's
+    /// properties, where the trace from the right is (the side whose
+    /// coefficients a sample there takes).
     pub fn state_at(&self, z: T) -> Result<(State<T>, State<T>), Error> {
         state_at(self.operator(), &self.u, z)
     }
@@ -232,7 +234,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
             .map(|&z| {
                 let (u, du) = self.state_at(z)?;
                 let (ut, _) = self.field_at(&rates, z)?;
-                let p = self.model().point(z);
+                let p = sample_point(self.operator(), z);
                 Ok(crate::radial::Section {
                     reference_radius: self.model().reference_radius(&p),
                     reference_radius_z: self.model().reference_radius_derivative(&p),
@@ -329,8 +331,46 @@ where
     located(op, z, |e, xi| op.state_in(u, e, xi))
 }
 
+/// The element containing z (see [`Mesh::locate`]), z's reference
+/// coordinate ξ there, and the node (e or e + 1) of which z is a rounding
+/// (within 1e-9 of the element width), if any.
+fn position<T: Real>(mesh: &Mesh<T>, z: T) -> Option<(usize, T, Option<usize>)> {
+    let e = mesh.locate(z)?;
+    let xi = (z - mesh.nodes()[e]) / (mesh.width(e) * T::of(0.5)) - T::one();
+    let near = T::resolvable(1e-9);
+    let node = if xi > T::one() - near {
+        Some(e + 1)
+    } else if xi < near - T::one() {
+        Some(e)
+    } else {
+        None
+    };
+    Some((e, xi, node))
+}
+
+/// The law's coefficients that go with the state sampled at z (see
+/// [`located`]): at a breakpoint node, or a rounding from one, the node's
+/// right limit, whose element the state comes from; at z = L the limit from
+/// inside; elsewhere those at z.
+fn sample_point<T, M, F, S>(op: &DgOperator<T, M, F, S>, z: T) -> M::Point
+where
+    T: Real,
+    M: Model<T>,
+    F: NumericalFlux<T, M>,
+    S: SourceDiscretization<T, M>,
+{
+    let mesh = op.mesh();
+    let special =
+        |i: usize| i == mesh.elements() || op.breakpoint_nodes().binary_search(&i).is_ok();
+    match position(mesh, z) {
+        Some((_, _, Some(i))) if special(i) => op.node_points()[i],
+        _ => op.law().point(z),
+    }
+}
+
 /// `at(e, ξ)` at z in [0, L]; at an element interface (within 1e-9 of the
-/// element width) the mean of both sides.
+/// element width) the mean of both sides, at a breakpoint the side to the
+/// right of it.
 fn located<T, M, F, S>(
     op: &DgOperator<T, M, F, S>,
     z: T,
@@ -343,22 +383,30 @@ where
     S: SourceDiscretization<T, M>,
 {
     let mesh = op.mesh();
-    let e = mesh.locate(z).ok_or_else(|| {
+    let (e, xi, node) = position(mesh, z).ok_or_else(|| {
         ParameterError::new("z", z.as_f64(), "a position inside the vessel, [0, L]")
     })?;
-    let h2 = mesh.width(e) * T::of(0.5);
-    let xi = (z - mesh.nodes()[e]) / h2 - T::one();
     let here = at(e, xi);
     // At an interface (up to rounding) the solution is two-valued: use
     // the mean of both traces, so that the result does not depend on
-    // which side rounding picked.
-    let near = T::resolvable(1e-9);
-    let other = if xi > T::one() - near && e + 1 < mesh.elements() {
-        Some(at(e + 1, -T::one()))
-    } else if xi < near - T::one() && e > 0 {
-        Some(at(e - 1, T::one()))
-    } else {
-        None
+    // which side rounding picked. At a breakpoint it jumps with the
+    // coefficients: there the element to the right of the node, whose
+    // coefficients a sample takes.
+    let breakpoint = |i: usize| op.breakpoint_nodes().binary_search(&i).is_ok();
+    let other = match node {
+        Some(i) if i == e + 1 && i < mesh.elements() => {
+            if breakpoint(i) {
+                return Ok(at(i, -T::one()));
+            }
+            Some(at(i, -T::one()))
+        }
+        Some(i) if i == e && e > 0 => {
+            if breakpoint(i) {
+                return Ok(here);
+            }
+            Some(at(e - 1, T::one()))
+        }
+        _ => None,
     };
     Ok(match other {
         Some((v, d)) => {
@@ -385,7 +433,7 @@ where
 {
     let (u, _) = state_at(op, u, z)?;
     let model = op.law();
-    let p = model.point(z);
+    let p = sample_point(op, z);
     if !model.is_admissible(&u, &p) {
         return Err(Error::NonPhysicalState {
             t: t.as_f64(),

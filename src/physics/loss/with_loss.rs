@@ -158,6 +158,14 @@ impl<T: Real, M: Model<T>, L: PressureLoss<T>> BalanceLaw<T> for WithLoss<M, L> 
         let loss = self.loss.point(&site_of(&self.model, z, &model));
         LossyPoint { model, loss }
     }
+    fn point_from_left(&self, z: T) -> Self::Point {
+        let model = self.model.point_from_left(z);
+        let loss = self.loss.point(&site_of(&self.model, z, &model));
+        LossyPoint { model, loss }
+    }
+    fn breakpoints(&self) -> Vec<T> {
+        self.model.breakpoints()
+    }
     fn length(&self) -> T {
         self.model.length()
     }

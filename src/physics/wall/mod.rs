@@ -17,7 +17,11 @@
 use crate::Real;
 use crate::error::{ParameterError, check};
 
-/// Geometry at one location: z, R0, R0', R0''.
+mod segmented;
+pub use segmented::{SegmentPoint, SegmentedWall};
+
+/// Geometry at one location: z, R0, R0', R0'', and whether it is the limit
+/// from the left at a breakpoint.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct GeometryPoint<T> {
     /// Axial position.
@@ -28,6 +32,12 @@ pub struct GeometryPoint<T> {
     pub radius_derivative: T,
     /// d^2 R0/dz^2.
     pub radius_second_derivative: T,
+    /// Whether this is the limit as z is approached from the left (only
+    /// different at a breakpoint, see
+    /// [`crate::physics::geometry::Geometry::breakpoints`]; false by
+    /// default: the value at z, which at a breakpoint is the limit from
+    /// the right).
+    pub from_left: bool,
 }
 
 impl<T: Real> GeometryPoint<T> {
@@ -38,6 +48,22 @@ impl<T: Real> GeometryPoint<T> {
             radius: geometry.radius(z),
             radius_derivative: geometry.radius_derivative(z),
             radius_second_derivative: geometry.radius_second_derivative(z),
+            from_left: false,
+        }
+    }
+
+    /// The geometry as z is approached from the left.
+    pub fn left_limit<G: crate::physics::geometry::Geometry<T> + ?Sized>(
+        geometry: &G,
+        z: T,
+    ) -> Self {
+        let [radius, radius_derivative, radius_second_derivative] = geometry.left_limit(z);
+        Self {
+            z,
+            radius,
+            radius_derivative,
+            radius_second_derivative,
+            from_left: true,
         }
     }
 }
@@ -46,8 +72,16 @@ impl<T: Real> GeometryPoint<T> {
 pub trait WallLaw<T: Real> {
     /// Wall data precomputed at one location.
     type Point: Copy + core::fmt::Debug + Send + Sync;
-    /// Precomputes the wall data at the location described by `geometry`.
+    /// Precomputes the wall data at the location described by `geometry`
+    /// (at a breakpoint of the wall, the side `geometry.from_left` says).
     fn point(&self, geometry: &GeometryPoint<T>) -> Self::Point;
+    /// The positions where the wall's properties jump at fixed R0 (a
+    /// stent's edges, a change of material), ascending; empty by default.
+    /// They are breakpoints of the vessel as those of the geometry are
+    /// ([`crate::physics::geometry::Geometry::breakpoints`]).
+    fn breakpoints(&self) -> Vec<T> {
+        Vec::new()
+    }
     /// Pressure p1(A) (including the external pressure).
     fn pressure(&self, area: T, point: &Self::Point) -> T;
     /// ∂p1/∂A.
@@ -389,6 +423,7 @@ mod tests {
                     radius: r0(z),
                     radius_derivative: dr0(z),
                     radius_second_derivative: 0.0,
+                    from_left: false,
                 })
             };
             for z in [0.3, 0.9, 1.4] {
