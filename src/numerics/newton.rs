@@ -171,6 +171,101 @@ impl NewtonReport {
     }
 }
 
+/// What Newton's method keeps from one solve to the next: the Jacobian's
+/// sparsity pattern with its symbolic LU factorisation and the
+/// factorisation's workspace. A solve reuses them when the next problem's
+/// Jacobian has the same pattern (the same mesh, degree and ends: the
+/// triplets come in the same order with the same indices), and analyses the
+/// pattern afresh otherwise, so a workspace can be passed to any solve.
+/// Many cases on one mesh (a parameter sweep,
+/// [`crate::solver::sweep`]) then pay for the analysis once.
+///
+/// ```
+/// use bloodflow1d::numerics::newton::{NewtonWorkspace, SteadySolver};
+/// use bloodflow1d::prelude::*;
+/// let mut workspace = NewtonWorkspace::new();
+/// for severity in [0.3, 0.5] {
+///     let vessel = Vessel::new(
+///         PaperStenosis::new(6.0, 0.18, severity)?,
+///         SqrtAreaWall::thin_shell(0.06, 5.02e6, 0.5, 0.18, 0.0)?,
+///         PowerLawProfile::from_gamma(9.0)?,
+///         Fluid::new(1.055, 0.04)?,
+///     )?;
+///     let mut solver = SolverBuilder::new(ClassicalModel::new(vessel))
+///         .elements(40)
+///         .degree(1)
+///         .initial_condition(InitialCondition::UniformFlow(2.29))
+///         .inlet(BoundaryCondition::flow(2.29))
+///         .outlet(BoundaryCondition::pressure(0.0))
+///         .build()?;
+///     SteadySolver::default().solve_with(&mut solver, &mut workspace)?;
+/// }
+/// assert_eq!(workspace.analyses(), 1); // the second case reused the first's
+/// # Ok::<(), bloodflow1d::Error>(())
+/// ```
+#[derive(Default)]
+pub struct NewtonWorkspace {
+    /// The pattern's (row, column) triplet indices and what was computed
+    /// from them.
+    pattern: Option<(Vec<(usize, usize)>, Pattern)>,
+    factorization: Option<Factorization>,
+    analyses: usize,
+}
+
+impl core::fmt::Debug for NewtonWorkspace {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("NewtonWorkspace")
+            .field(
+                "unknowns",
+                &self.pattern.as_ref().map(|(_, p)| p.diagonal.len()),
+            )
+            .field("analyses", &self.analyses)
+            .finish()
+    }
+}
+
+impl NewtonWorkspace {
+    /// An empty workspace (the first solve analyses its pattern).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// How many sparsity patterns the solves that used this workspace
+    /// analysed (1 when every problem had the first one's).
+    pub fn analyses(&self) -> usize {
+        self.analyses
+    }
+
+    /// The pattern for the Jacobian `jac` of n unknowns: the kept one if
+    /// `jac` has its indices, else a new analysis.
+    fn pattern<T: Real>(
+        &mut self,
+        n: usize,
+        jac: &[(usize, usize, T)],
+        factorization: Factorization,
+    ) -> Result<&mut Pattern, Error> {
+        let same = match &self.pattern {
+            Some((indices, p)) => {
+                self.factorization == Some(factorization)
+                    && p.diagonal.len() == n
+                    && indices.len() == jac.len()
+                    && indices
+                        .iter()
+                        .zip(jac)
+                        .all(|(&(i, j), &(r, c, _))| i == r && j == c)
+            }
+            None => false,
+        };
+        if !same {
+            let indices = jac.iter().map(|&(i, j, _)| (i, j)).collect();
+            self.pattern = Some((indices, Pattern::new(n, jac, factorization)?));
+            self.factorization = Some(factorization);
+            self.analyses += 1;
+        }
+        Ok(&mut self.pattern.as_mut().expect("pattern set above").1)
+    }
+}
+
 /// What a solve computes once from the Jacobian's sparsity: the matrix
 /// (whose values are overwritten in place), where each Jacobian triplet
 /// and each diagonal entry lands among its values, the symbolic LU and the
@@ -302,6 +397,18 @@ impl SteadySolver {
         t: T,
         u: &mut [T],
     ) -> Result<NewtonReport, Error> {
+        self.solve_problem_with(problem, t, u, &mut NewtonWorkspace::new())
+    }
+
+    /// [`SteadySolver::solve_problem`] with the sparsity analysis kept in
+    /// (and, where the pattern is the same, taken from) `workspace`.
+    pub fn solve_problem_with<T: Real, P: SteadyProblem<T>>(
+        &self,
+        problem: &mut P,
+        t: T,
+        u: &mut [T],
+        workspace: &mut NewtonWorkspace,
+    ) -> Result<NewtonReport, Error> {
         self.validate()?;
         let start = Instant::now();
         let n = problem.steady_len();
@@ -319,7 +426,7 @@ impl SteadySolver {
             .as_f64();
         // buffers reused by every iteration and trial
         let mut jac: Vec<(usize, usize, T)> = Vec::new();
-        let mut pattern: Option<Pattern> = None;
+        let mut pattern: Option<&mut Pattern> = None;
         let mut numeric = NumericLu::<usize, f64>::new();
         let mut delta = Mat::<f64>::zeros(n, 1);
         let mut trial = u.clone();
@@ -364,9 +471,9 @@ impl SteadySolver {
                 return Err(fail(iterations, &best, history));
             }
             if pattern.is_none() {
-                pattern = Some(Pattern::new(n, &jac, self.factorization)?);
+                pattern = Some(workspace.pattern(n, &jac, self.factorization)?);
             }
-            let p = pattern.as_mut().expect("pattern set above");
+            let p = pattern.as_deref_mut().expect("pattern set above");
             let mut accepted = false;
             for _ in 0..30 {
                 p.assemble(&jac, 1.0 / dtau);

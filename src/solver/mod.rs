@@ -15,6 +15,7 @@ pub mod probe;
 pub mod report;
 pub mod run;
 mod steady;
+pub mod sweep;
 
 use crate::Real;
 use crate::error::{Error, ParameterError};

@@ -3,7 +3,7 @@
 use crate::Real;
 use crate::error::Error;
 use crate::numerics::flux::NumericalFlux;
-use crate::numerics::newton::{NewtonReport, SteadySolver};
+use crate::numerics::newton::{NewtonReport, NewtonWorkspace, SteadySolver};
 use crate::numerics::source::SourceDiscretization;
 use crate::physics::model::Model;
 use crate::solver::Solver;
@@ -19,7 +19,23 @@ impl SteadySolver {
         &self,
         solver: &mut Solver<T, M, F, S>,
     ) -> Result<NewtonReport, Error> {
+        self.solve_with(solver, &mut NewtonWorkspace::new())
+    }
+
+    /// [`SteadySolver::solve`] with the sparsity analysis of the Newton
+    /// systems kept in `workspace` and reused by the next solve of the same
+    /// pattern (the same mesh, degree and ends).
+    pub fn solve_with<
+        T: Real,
+        M: Model<T>,
+        F: NumericalFlux<T, M>,
+        S: SourceDiscretization<T, M>,
+    >(
+        &self,
+        solver: &mut Solver<T, M, F, S>,
+        workspace: &mut NewtonWorkspace,
+    ) -> Result<NewtonReport, Error> {
         let t = solver.time();
-        self.solve_problem(&mut solver.system, t, &mut solver.u)
+        self.solve_problem_with(&mut solver.system, t, &mut solver.u, workspace)
     }
 }
