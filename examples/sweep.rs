@@ -19,8 +19,8 @@
 //! `per_case_ms=` (wall time × threads / cases), `iterations_mean=`.
 //!
 //! `--compare M` also times the first M cases five ways (1 thread without
-//! pattern reuse and warm starts, with reuse, with both; 2 threads with
-//! both) and prints `compare_<way>_s=`, `reuse_gain=`, `warm_start_gain=`
+//! pattern reuse and warm starts, with reuse only, with warm starts only,
+//! with both; 2 threads with both; the faster of two runs each) and prints `compare_<way>_s=`, `reuse_gain=`, `warm_start_gain=`
 //! and `parallel_efficiency=` (the 1-thread time over twice the 2-thread
 //! time).
 
@@ -95,6 +95,9 @@ fn parse() -> Result<Options, String> {
             other => return Err(format!("unknown flag `{other}`\n\n{HELP}")),
         }
     }
+    if o.cases == 0 || o.compare == Some(0) || o.threads == Some(0) {
+        return Err("--cases, --compare and --threads need at least 1".into());
+    }
     Ok(o)
 }
 
@@ -106,10 +109,31 @@ struct Case {
     velocity: f64,
 }
 
-/// About `n` cases on a grid, the inflow varying fastest.
+/// The grid sizes (stretches, severities, velocities) of `n` cases: the
+/// factorisation of n into three sizes closest to a cube (25 × 20 × 20 for
+/// 10⁴), or, where n has none near one, a cube of ⌈n^(1/3)⌉ whose last
+/// plane is cut short.
+fn sizes(n: usize) -> [usize; 3] {
+    let mut best = None;
+    for a in (1..=n).filter(|a| n.is_multiple_of(*a)) {
+        for b in (1..=n / a).filter(|b| (n / a).is_multiple_of(*b)) {
+            let c = n / (a * b);
+            let spread = a.max(b).max(c) as f64 / a.min(b).min(c) as f64;
+            if best.is_none_or(|(s, _)| spread < s) {
+                best = Some((spread, [c, b, a]));
+            }
+        }
+    }
+    match best {
+        Some((spread, sizes)) if spread <= 2.0 => sizes,
+        _ => [(n as f64).cbrt().ceil() as usize; 3],
+    }
+}
+
+/// `n` cases on a grid, the inflow varying fastest.
 fn grid(n: usize) -> Vec<Case> {
-    let side = (n as f64).cbrt().ceil().max(1.0) as usize;
-    let at = |i: usize, lo: f64, hi: f64| {
+    let [ns, nj, nk] = sizes(n);
+    let at = |i: usize, side: usize, lo: f64, hi: f64| {
         if side == 1 {
             lo
         } else {
@@ -118,24 +142,20 @@ fn grid(n: usize) -> Vec<Case> {
     };
     // each inner loop runs back on the next row (a serpentine), so that
     // consecutive cases are always neighbours
-    let mut cases = Vec::with_capacity(side * side * side);
-    for i in 0..side {
-        for jj in 0..side {
-            let j = if i.is_multiple_of(2) {
-                jj
-            } else {
-                side - 1 - jj
-            };
-            for kk in 0..side {
-                let k = if (i * side + jj).is_multiple_of(2) {
+    let mut cases = Vec::with_capacity(ns * nj * nk);
+    for i in 0..ns {
+        for jj in 0..nj {
+            let j = if i.is_multiple_of(2) { jj } else { nj - 1 - jj };
+            for kk in 0..nk {
+                let k = if (i * nj + jj).is_multiple_of(2) {
                     kk
                 } else {
-                    side - 1 - kk
+                    nk - 1 - kk
                 };
                 cases.push(Case {
-                    stretch: at(i, 0.75, 1.25),
-                    severity: at(j, 0.2, 0.7),
-                    velocity: at(k, 10.0, 40.0),
+                    stretch: at(i, ns, 0.75, 1.25),
+                    severity: at(j, nj, 0.2, 0.7),
+                    velocity: at(k, nk, 10.0, 40.0),
                 });
             }
         }
@@ -144,9 +164,10 @@ fn grid(n: usize) -> Vec<Case> {
     cases
 }
 
-/// The solver of one case (SPEC §6 parameters, CGS).
+/// The model of every case, chosen with `--model`.
 type Model = AnyModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
 
+/// The solver of one case (SPEC §6 parameters, CGS).
 fn build(c: &Case, o: &Options) -> Result<Solver<f64, Model>, Error> {
     let vessel = Vessel::new(
         PaperStenosis::with_length_scale(6.0 * c.stretch, 0.18, c.severity, c.stretch)?,
@@ -187,13 +208,14 @@ fn sweep(
     Ok((results, started.elapsed().as_secs_f64()))
 }
 
-fn settings(o: &Options, threads: Option<usize>, warm: bool, reuse: bool) -> Sweep {
-    let s = Sweep::new().warm_start(warm).reuse_pattern(reuse);
-    match threads {
-        Some(t) => s.threads(t),
-        None => s,
-    }
-    .chunk(if o.cases >= 1000 { 64 } else { 8 })
+/// Chunks of 64 cases, or fewer for small sweeps (at least 4 chunks per
+/// thread).
+fn settings(cases: usize, threads: usize, warm: bool, reuse: bool) -> Sweep {
+    Sweep::new()
+        .warm_start(warm)
+        .reuse_pattern(reuse)
+        .threads(threads)
+        .chunk((cases / (4 * threads)).clamp(1, 64))
 }
 
 fn run(o: &Options) -> Result<(), Error> {
@@ -215,7 +237,7 @@ fn run(o: &Options) -> Result<(), Error> {
     let (results, wall) = sweep(
         o,
         &cases,
-        settings(o, Some(threads), o.warm_start, o.reuse).progress(progress),
+        settings(total, threads, o.warm_start, o.reuse).progress(progress),
     )?;
     let mut csv = String::from("severity,stretch,velocity,p_inlet,p_outlet,iterations\n");
     let (mut failures, mut iterations) = (0usize, 0usize);
@@ -255,8 +277,11 @@ fn run(o: &Options) -> Result<(), Error> {
     );
     if let Some(m) = o.compare {
         let subset = &cases[..m.min(total)];
+        // the faster of two runs: the first run of a process also pays for
+        // warming the allocator and the caches
         let time = |threads: usize, warm: bool, reuse: bool| -> Result<f64, Error> {
-            Ok(sweep(o, subset, settings(o, Some(threads), warm, reuse))?.1)
+            let once = || sweep(o, subset, settings(subset.len(), threads, warm, reuse));
+            Ok(once()?.1.min(once()?.1))
         };
         let plain = time(1, false, false)?;
         let reuse = time(1, false, true)?;

@@ -7,9 +7,9 @@
 //! single-vessel cases by Newton's method, with two savings for cases on
 //! one mesh:
 //!
-//! - each worker keeps its [`NewtonWorkspace`], so the Jacobian's sparsity
-//!   pattern and its symbolic LU are analysed once per worker instead of
-//!   once per case;
+//! - each worker thread keeps its [`NewtonWorkspace`], so the Jacobian's
+//!   sparsity pattern and its symbolic LU are analysed once per thread
+//!   instead of once per case;
 //! - each case starts from the solution of the case before it in its chunk
 //!   (a warm start), so order the cases so that neighbours are close (the
 //!   fastest-varying parameter innermost, its direction reversed from one
@@ -19,10 +19,11 @@
 //!   initial condition with the solver's settings.
 //!
 //! Cases are split into chunks of consecutive cases ([`Sweep::chunk`]);
-//! workers take chunks as they become free.
+//! workers take chunks as they become free. A warm start carries over
+//! within a chunk only.
 
-use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
 
@@ -160,7 +161,7 @@ impl Sweep {
     }
 
     /// Called after every case with (cases done, cases in all), from the
-    /// worker threads.
+    /// worker threads (so calls from two threads may arrive out of order).
     pub fn progress(mut self, progress: impl Fn(usize, usize) + Send + Sync + 'static) -> Self {
         self.progress = Some(Arc::new(progress));
         self
@@ -213,8 +214,9 @@ impl Sweep {
     /// The steady state of every case by Newton's method: `build` makes
     /// the case's solver, the sweep solves it (with the warm start and the
     /// kept pattern, see the module docs) and `output` turns the solved
-    /// solver and Newton's report into the case's result. A failure in
-    /// either, or of the solve, is that case's error.
+    /// solver and Newton's report into the case's result (after a failed
+    /// warm start, the report of the cold solve). A failure in either, or
+    /// of the solve, is that case's error.
     pub fn steady<C, T, M, F, S, R, B, O>(
         &self,
         cases: &[C],
@@ -240,11 +242,19 @@ impl Sweep {
         .map_err(|_| ParameterError::new("warm_cfl", self.warm_cfl, "a positive CFL multiple"))?;
         let pool = self.pool()?;
         let done = AtomicUsize::new(0);
+        // one workspace per thread of the pool (each locked only by its own
+        // thread, so never contended)
+        let workspaces: Vec<Mutex<NewtonWorkspace>> = (0..pool.current_num_threads())
+            .map(|_| Mutex::new(NewtonWorkspace::new()))
+            .collect();
         let chunks: Vec<Vec<Result<R, Error>>> = pool.install(|| {
             cases
                 .par_chunks(self.chunk)
                 .map(|chunk| {
-                    let mut workspace = NewtonWorkspace::new();
+                    let thread = rayon::current_thread_index().unwrap_or(0);
+                    let mut workspace = workspaces[thread % workspaces.len()]
+                        .lock()
+                        .unwrap_or_else(|poisoned| poisoned.into_inner());
                     let mut previous: Option<Vec<T>> = None;
                     chunk
                         .iter()
@@ -284,25 +294,40 @@ impl Sweep {
         B: Fn(&C) -> Result<Solver<T, M, F, S>, Error>,
         O: Fn(&C, &Solver<T, M, F, S>, &NewtonReport) -> Result<R, Error>,
     {
-        let mut solver = build(case)?;
+        let mut solver = match build(case) {
+            Ok(s) => s,
+            Err(e) => {
+                *previous = None;
+                return Err(e);
+            }
+        };
         let warm = self.warm_start
             && previous
                 .as_deref()
                 .is_some_and(|u| u.len() == solver.state_vector().len());
         let mut solved = if warm {
             let u = previous.as_deref().expect("checked above");
-            solver.set_state_vector(u)?;
             let newton = SteadySolver {
                 initial_cfl: self.warm_cfl,
                 ..self.newton
             };
-            self.solve_one(&newton, &mut solver, workspace)
+            // the neighbour's state may not even be admissible here: that
+            // failure, too, goes to the cold retry
+            solver
+                .set_state_vector(u)
+                .and_then(|()| self.solve_one(&newton, &mut solver, workspace))
         } else {
             self.solve_one(&self.newton, &mut solver, workspace)
         };
         if warm && solved.is_err() {
             // too far from the neighbour: from the case's own start
-            solver = build(case)?;
+            solver = match build(case) {
+                Ok(s) => s,
+                Err(e) => {
+                    *previous = None;
+                    return Err(e);
+                }
+            };
             solved = self.solve_one(&self.newton, &mut solver, workspace);
         }
         let report = match solved {
