@@ -37,7 +37,7 @@
 
 use crate::Real;
 use crate::numerics::flux::NumericalFlux;
-use crate::numerics::law::{BalanceLaw, State};
+use crate::numerics::law::{BalanceLaw, State, jump_term};
 
 /// What the two elements at a breakpoint receive.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -86,11 +86,11 @@ pub(crate) fn couple<T: Real, L: BalanceLaw<T>, F: NumericalFlux<T, L>>(
     let balanced =
         |u: &State<T>, p: &L::Point| law.equilibrium_flux_and_source(u, &State::zeros(), p).0;
     let jump = |minus: &State<T>, plus: &State<T>, p: &L::Point| {
-        if !law.source_uses_gradient() {
-            return State::zeros();
+        if law.source_uses_gradient() {
+            jump_term(law, minus, plus, p)
+        } else {
+            State::zeros()
         }
-        let half = T::of(0.5);
-        law.source_gradient_matrix(&((minus + plus) * half), p) * (plus - minus) * half
     };
     let speed = |u: &State<T>, p: &L::Point| {
         let [a, b] = law.eigenvalues(u, p);

@@ -29,7 +29,7 @@ use crate::numerics::basis::{MAX_DEGREE, ReferenceElement};
 use crate::numerics::breakpoint;
 use crate::numerics::ends::{EndContext, EndFlux, EndState, EndValue, Side};
 use crate::numerics::flux::NumericalFlux;
-use crate::numerics::law::{BalanceLaw, State, difference_step};
+use crate::numerics::law::{BalanceLaw, State, difference_step, jump_term};
 use crate::numerics::mesh::Mesh;
 use crate::numerics::source::{QuadratureData, SourceDiscretization};
 use crate::numerics::well_balanced::{self, ElementData, Equilibria, Member, Scheme};
@@ -636,7 +636,6 @@ where
         // two ends the exterior state plays the missing neighbour's part.
         let gradients = self.law.source_uses_gradient();
         if gradients {
-            let half = T::of(0.5);
             self.interface_jump[0] =
                 self.node_jump(&left.exterior, &self.left_trace[0], &self.points_node[0]);
             self.interface_jump[ne] = self.node_jump(
@@ -665,9 +664,7 @@ where
                     ),
                     None => (*ul, *ur),
                 };
-                let mean = (ul + ur) * half;
-                let n = self.law.source_gradient_matrix(&mean, p);
-                *g = n * (ur - ul) * half;
+                *g = jump_term(&self.law, &ul, &ur, p);
             }
         }
         // the nodes where the coefficients jump replace what was formed
@@ -706,12 +703,18 @@ where
     ) -> Result<breakpoint::Coupling<T>, NumericsError> {
         let (ul, ur) = (self.right_trace[i - 1], self.left_trace[i]);
         self.coupling_of(&ul, &ur, i)
-            .ok_or_else(|| NumericsError::Breakpoint {
-                t: t.as_f64(),
-                z: self.mesh.nodes()[i].as_f64(),
-                left: [ul[0].as_f64(), ul[1].as_f64()],
-                right: [ur[0].as_f64(), ur[1].as_f64()],
-            })
+            .ok_or_else(|| self.breakpoint_failure(t, &ul, &ur, i))
+    }
+
+    /// The error of a coupling at the breakpoint node i that cannot carry
+    /// the traces `ul`, `ur`.
+    fn breakpoint_failure(&self, t: T, ul: &State<T>, ur: &State<T>, i: usize) -> NumericsError {
+        NumericsError::Breakpoint {
+            t: t.as_f64(),
+            z: self.mesh.nodes()[i].as_f64(),
+            left: [ul[0].as_f64(), ul[1].as_f64()],
+            right: [ur[0].as_f64(), ur[1].as_f64()],
+        }
     }
 
     /// The coupling of the traces `ul`, `ur` across the breakpoint at node i.
@@ -1111,12 +1114,7 @@ where
         ),
         NumericsError,
     > {
-        let fail = || NumericsError::Breakpoint {
-            t: t.as_f64(),
-            z: self.mesh.nodes()[i].as_f64(),
-            left: [ul[0].as_f64(), ul[1].as_f64()],
-            right: [ur[0].as_f64(), ur[1].as_f64()],
-        };
+        let fail = || self.breakpoint_failure(t, ul, ur, i);
         let mut d = [[Matrix2::<T>::zeros(); 2]; 3];
         for side in 0..2 {
             let u = if side == 0 { ul } else { ur };
@@ -1199,9 +1197,7 @@ where
     /// of it) and u+ (right of it).
     #[inline]
     fn node_jump(&self, minus: &State<T>, plus: &State<T>, p: &L::Point) -> State<T> {
-        let half = T::of(0.5);
-        let mean = (minus + plus) * half;
-        self.law.source_gradient_matrix(&mean, p) * (plus - minus) * half
+        jump_term(&self.law, minus, plus, p)
     }
 
     fn inadmissible(&self, t: T, z: T, u: &State<T>) -> NumericsError {

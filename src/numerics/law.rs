@@ -21,6 +21,21 @@ pub fn difference_step<T: Real>(u: &State<T>, c: usize) -> T {
     T::difference_step() * u[c].abs().max(T::difference_step() * u[0].abs())
 }
 
+/// The jump term N(ū) (u+ - u-)/2 of a gradient-dependent source at a
+/// node with the states u- (left of it) and u+ (right of it), ū their mean
+/// (the central path of the non-conservative product; see
+/// [`BalanceLaw::source_gradient_matrix`]).
+#[inline]
+pub(crate) fn jump_term<T: Real, L: BalanceLaw<T> + ?Sized>(
+    law: &L,
+    minus: &State<T>,
+    plus: &State<T>,
+    p: &L::Point,
+) -> State<T> {
+    let half = T::of(0.5);
+    law.source_gradient_matrix(&((minus + plus) * half), p) * (plus - minus) * half
+}
+
 /// A 1D system of two balance laws with z-dependent coefficients.
 pub trait BalanceLaw<T: Real> {
     /// Coefficients at one location (precomputed once per quadrature point).

@@ -60,29 +60,22 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> Vessel<T, G, W, C> {
             v.check_point(z)?;
         }
         for z in v.breakpoints() {
-            let [r, d1, d2] = v.geometry.left_limit(z);
-            if !(r > T::zero() && r.is_finite() && d1.is_finite() && d2.is_finite()) {
-                return Err(Error::InvalidGeometry {
-                    z: z.as_f64(),
-                    radius: r.as_f64(),
-                });
-            }
+            check_values(z, v.geometry.left_limit(z))?;
         }
         Ok(v)
     }
 
     /// Checks R0 > 0 and finite derivatives at z.
     pub fn check_point(&self, z: T) -> Result<(), Error> {
-        let r = self.geometry.radius(z);
-        let d1 = self.geometry.radius_derivative(z);
-        let d2 = self.geometry.radius_second_derivative(z);
-        if !(r > T::zero() && r.is_finite() && d1.is_finite() && d2.is_finite()) {
-            return Err(Error::InvalidGeometry {
-                z: z.as_f64(),
-                radius: r.as_f64(),
-            });
-        }
-        Ok(())
+        let g = &self.geometry;
+        check_values(
+            z,
+            [
+                g.radius(z),
+                g.radius_derivative(z),
+                g.radius_second_derivative(z),
+            ],
+        )
     }
 
     /// Vessel length.
@@ -135,5 +128,17 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> Vessel<T, G, W, C> {
             alpha_correction: T::of(-2.0 / 35.0) * d1 * d1,
             alpha_correction_derivative: T::of(-4.0 / 35.0) * d1 * d2,
         }
+    }
+}
+
+/// R0 > 0 and finite, with finite R0' and R0'', at z ([R0, R0', R0'']).
+fn check_values<T: Real>(z: T, [r, d1, d2]: [T; 3]) -> Result<(), Error> {
+    if r > T::zero() && r.is_finite() && d1.is_finite() && d2.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::InvalidGeometry {
+            z: z.as_f64(),
+            radius: r.as_f64(),
+        })
     }
 }

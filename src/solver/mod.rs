@@ -300,8 +300,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
 }
 
 /// The DG field of `op` given by `coefficients` and its z-derivative at z
-/// in [0, L]; at an element interface (within 1e-9 of the element width)
-/// the mean of the two traces.
+/// in [0, L], with the interface rule of [`located`].
 fn field_at<T, M, F, S>(
     op: &DgOperator<T, M, F, S>,
     coefficients: &[T],

@@ -192,23 +192,40 @@ impl Sweep {
         F: Fn(&C) -> Result<R, Error> + Sync,
     {
         let pool = self.pool()?;
-        let done = AtomicUsize::new(0);
-        let chunks: Vec<Vec<Result<R, Error>>> = pool.install(|| {
-            cases
-                .par_chunks(self.chunk)
-                .map(|chunk| {
-                    chunk
-                        .iter()
-                        .map(|case| {
-                            let result = run(case);
-                            self.tell(&done, cases.len());
-                            result
-                        })
-                        .collect()
+        Ok(self.in_chunks(&pool, cases, |chunk, tell| {
+            chunk
+                .iter()
+                .map(|case| {
+                    let result = run(case);
+                    tell();
+                    result
                 })
                 .collect()
+        }))
+    }
+
+    /// `work(chunk, tell)` for every chunk of `cases` on `pool` (`tell`
+    /// after each case), the chunks' results joined in input order.
+    fn in_chunks<C, R, W>(&self, pool: &rayon::ThreadPool, cases: &[C], work: W) -> Vec<R>
+    where
+        C: Sync,
+        R: Send,
+        W: Fn(&[C], &dyn Fn()) -> Vec<R> + Sync,
+    {
+        let done = AtomicUsize::new(0);
+        let tell = || {
+            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+            if let Some(progress) = &self.progress {
+                progress(n, cases.len());
+            }
+        };
+        let chunks: Vec<Vec<R>> = pool.install(|| {
+            cases
+                .par_chunks(self.chunk)
+                .map(|chunk| work(chunk, &tell))
+                .collect()
         });
-        Ok(chunks.into_iter().flatten().collect())
+        chunks.into_iter().flatten().collect()
     }
 
     /// The steady state of every case by Newton's method: `build` makes
@@ -241,39 +258,27 @@ impl Sweep {
         .validate()
         .map_err(|_| ParameterError::new("warm_cfl", self.warm_cfl, "a positive CFL multiple"))?;
         let pool = self.pool()?;
-        let done = AtomicUsize::new(0);
         // one workspace per thread of the pool (each locked only by its own
         // thread, so never contended)
         let workspaces: Vec<Mutex<NewtonWorkspace>> = (0..pool.current_num_threads())
             .map(|_| Mutex::new(NewtonWorkspace::new()))
             .collect();
-        let chunks: Vec<Vec<Result<R, Error>>> = pool.install(|| {
-            cases
-                .par_chunks(self.chunk)
-                .map(|chunk| {
-                    let thread = rayon::current_thread_index().unwrap_or(0);
-                    let mut workspace = workspaces[thread % workspaces.len()]
-                        .lock()
-                        .unwrap_or_else(|poisoned| poisoned.into_inner());
-                    let mut previous: Option<Vec<T>> = None;
-                    chunk
-                        .iter()
-                        .map(|case| {
-                            let result = self.solve_case(
-                                case,
-                                &build,
-                                &output,
-                                &mut workspace,
-                                &mut previous,
-                            );
-                            self.tell(&done, cases.len());
-                            result
-                        })
-                        .collect()
+        Ok(self.in_chunks(&pool, cases, |chunk, tell| {
+            let thread = rayon::current_thread_index().unwrap_or(0);
+            let mut workspace = workspaces[thread % workspaces.len()]
+                .lock()
+                .unwrap_or_else(|poisoned| poisoned.into_inner());
+            let mut previous: Option<Vec<T>> = None;
+            chunk
+                .iter()
+                .map(|case| {
+                    let result =
+                        self.solve_case(case, &build, &output, &mut workspace, &mut previous);
+                    tell();
+                    result
                 })
                 .collect()
-        });
-        Ok(chunks.into_iter().flatten().collect())
+        }))
     }
 
     /// One case of [`Sweep::steady`], from `previous` (the last solution
@@ -360,13 +365,6 @@ impl Sweep {
             newton.solve_with(solver, workspace)
         } else {
             newton.solve(solver)
-        }
-    }
-
-    fn tell(&self, done: &AtomicUsize, total: usize) {
-        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-        if let Some(progress) = &self.progress {
-            progress(n, total);
         }
     }
 }
