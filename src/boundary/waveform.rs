@@ -419,6 +419,16 @@ impl<T: Real> FourierSeries<T> {
         }
         y
     }
+
+    /// The period T.
+    pub fn period(&self) -> T {
+        self.period
+    }
+
+    /// The mean (the constant term).
+    pub fn mean(&self) -> T {
+        self.mean
+    }
 }
 
 #[cfg(test)]

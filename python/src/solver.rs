@@ -1,0 +1,753 @@
+//! A vessel's solver: its specification (data, cheap to copy, the input of
+//! sweeps) and the built solver with its runs.
+
+use std::sync::Mutex;
+
+use bloodflow1d::numerics::flux::{Hll, LocalLaxFriedrichs};
+use bloodflow1d::numerics::newton::{NewtonReport, SteadySolver};
+use bloodflow1d::numerics::time::{ClassicalRk4, ForwardEuler, ShuOsherTableau, SspRk2, SspRk3};
+use bloodflow1d::numerics::well_balanced::Scheme;
+use bloodflow1d::physics::any_model::{AnyModel, ModelKind};
+use bloodflow1d::physics::closure::PowerLawProfile as RsProfile;
+use bloodflow1d::physics::wall::SqrtAreaWall;
+use bloodflow1d::prelude::{
+    InitialCondition, PeriodicCriterion, RunReport, Sample, SolverBuilder, State, SteadyCriterion,
+    StopReason,
+};
+use bloodflow1d::radial::{RadialField as RsField, ReconstructionMethod};
+use bloodflow1d::solver::Solver as RsSolver;
+use bloodflow1d::{Error, Real as _};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::boundary::{Boundary, ErrorSlot, take_callback_error};
+use crate::errors::{IntoPy, configuration, to_py};
+use crate::physics::{DynGeometry, PyVesselType, Vessel};
+use crate::table::Table;
+
+/// The model type behind every Python solver.
+pub type PyModel = AnyModel<f64, DynGeometry, SqrtAreaWall<f64>, RsProfile<f64>>;
+
+/// The numerical flux, chosen at run time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Flux {
+    Llf,
+    Hll,
+}
+
+/// A built solver of either flux.
+pub enum Inner {
+    Llf(RsSolver<f64, PyModel, LocalLaxFriedrichs>),
+    Hll(RsSolver<f64, PyModel, Hll>),
+}
+
+/// Runs `$body` with `$s` bound to the solver, whichever its flux.
+macro_rules! each {
+    ($inner:expr, $s:ident => $body:expr) => {
+        match $inner {
+            Inner::Llf($s) => $body,
+            Inner::Hll($s) => $body,
+        }
+    };
+}
+
+/// The time stepper of a name.
+fn tableau(name: &str) -> PyResult<ShuOsherTableau<f64>> {
+    Ok(match name {
+        "ssp-rk3" => SspRk3.into(),
+        "ssp-rk2" => SspRk2.into(),
+        "rk4" => ClassicalRk4.into(),
+        "forward-euler" => ForwardEuler.into(),
+        other => {
+            return Err(configuration(format!(
+                "unknown time stepper `{other}` (expected one of: ssp-rk3, ssp-rk2, rk4, \
+                 forward-euler)"
+            )));
+        }
+    })
+}
+
+/// The initial state of a run: ``Initial.rest()`` (A = A0, Q = 0; the
+/// default), ``Initial.rest_at(p)``, ``Initial.uniform_flow(q)`` or
+/// ``Initial.function(f)`` with ``f(z) -> (A, Q)``.
+#[pyclass(frozen, from_py_object, module = "bloodflow1d")]
+#[derive(Clone)]
+pub struct Initial {
+    kind: InitialKind,
+}
+
+#[derive(Clone)]
+enum InitialKind {
+    Rest,
+    RestAt(f64),
+    UniformFlow(f64),
+    Function(std::sync::Arc<Py<PyAny>>, ErrorSlot),
+}
+
+#[pymethods]
+impl Initial {
+    /// A = A0(z), Q = 0.
+    #[staticmethod]
+    fn rest() -> Self {
+        Self {
+            kind: InitialKind::Rest,
+        }
+    }
+    /// At rest at the pressure p everywhere.
+    #[staticmethod]
+    fn rest_at(pressure: f64) -> Self {
+        Self {
+            kind: InitialKind::RestAt(pressure),
+        }
+    }
+    /// A = A0(z), Q = q.
+    #[staticmethod]
+    fn uniform_flow(flow: f64) -> Self {
+        Self {
+            kind: InitialKind::UniformFlow(flow),
+        }
+    }
+    /// Any state f(z) -> (A, Q), projected onto the DG space when the solver
+    /// is built.
+    #[staticmethod]
+    fn function(f: Py<PyAny>) -> Self {
+        Self {
+            kind: InitialKind::Function(std::sync::Arc::new(f), Default::default()),
+        }
+    }
+}
+
+/// Everything a solver is built from: the vessel, the model and the
+/// discretisation. Data only: cheap to copy, safe to send to other threads
+/// (the input of ``sweep_steady``). ``build()`` makes the ``Solver``.
+///
+/// Defaults are the Rust builder's: P2 on 100 uniform elements, local
+/// Lax-Friedrichs flux, SSP-RK3 at CFL 0.5, the plain scheme, at rest.
+#[pyclass(frozen, from_py_object, module = "bloodflow1d")]
+#[derive(Clone)]
+pub struct SolverSpec {
+    pub vessel: PyVesselType,
+    pub model: ModelKind,
+    elements: Option<usize>,
+    nodes: Option<Vec<f64>>,
+    pub degree: usize,
+    quadrature_points: Option<usize>,
+    cfl: Option<f64>,
+    time_step: Option<f64>,
+    stepper: ShuOsherTableau<f64>,
+    stepper_name: String,
+    flux: Flux,
+    scheme: Scheme,
+    inlet: Option<Boundary>,
+    outlet: Option<Boundary>,
+    initial: InitialKind,
+}
+
+impl SolverSpec {
+    /// The slots of the callables among the ends.
+    pub fn slots(&self) -> Vec<ErrorSlot> {
+        let mut slots: Vec<ErrorSlot> = [&self.inlet, &self.outlet]
+            .into_iter()
+            .flatten()
+            .filter_map(|b| b.slot.clone())
+            .collect();
+        if let InitialKind::Function(_, slot) = &self.initial {
+            slots.push(slot.clone());
+        }
+        slots
+    }
+
+    /// The builder of the solver with the local Lax-Friedrichs flux (a
+    /// Python initial function takes the GIL when the builder runs it).
+    pub fn builder(&self) -> SolverBuilder<f64, PyModel> {
+        let model = self.model.build(self.vessel.clone());
+        let mut b = SolverBuilder::new(model).degree(self.degree);
+        if let Some(n) = self.elements {
+            b = b.elements(n);
+        }
+        if let Some(nodes) = &self.nodes {
+            b = b.nodes(nodes.clone());
+        }
+        if let Some(q) = self.quadrature_points {
+            b = b.quadrature_points(q);
+        }
+        if let Some(c) = self.cfl {
+            b = b.cfl(c);
+        }
+        if let Some(dt) = self.time_step {
+            b = b.fixed_time_step(dt);
+        }
+        b = b.time_stepper(self.stepper.clone()).scheme(self.scheme);
+        if let Some(i) = &self.inlet {
+            b = b.inlet(i.spec.boxed::<PyModel>());
+        }
+        if let Some(o) = &self.outlet {
+            b = b.outlet(o.spec.boxed::<PyModel>());
+        }
+        match &self.initial {
+            InitialKind::Rest => b,
+            InitialKind::RestAt(p) => b.initial_condition(InitialCondition::RestAt(*p)),
+            InitialKind::UniformFlow(q) => b.initial_condition(InitialCondition::UniformFlow(*q)),
+            InitialKind::Function(f, slot) => {
+                let (f, slot) = (f.clone(), slot.clone());
+                b.initial_state(move |z| {
+                    Python::attach(|py| {
+                        match f.call1(py, (z,)).and_then(|v| v.extract::<(f64, f64)>(py)) {
+                            Ok((a, q)) => State::new(a, q),
+                            Err(e) => {
+                                if let Ok(mut s) = slot.lock() {
+                                    s.get_or_insert(e);
+                                }
+                                // NaN is refused by the builder with the position
+                                State::new(f64::NAN, f64::NAN)
+                            }
+                        }
+                    })
+                })
+            }
+        }
+    }
+
+    /// Whether the flux is the local Lax-Friedrichs one (networks need it).
+    pub fn is_llf(&self) -> bool {
+        self.flux == Flux::Llf
+    }
+
+    /// Builds the solver.
+    pub fn build_inner(&self) -> Result<Inner, Error> {
+        let b = self.builder();
+        Ok(match self.flux {
+            Flux::Llf => Inner::Llf(b.build()?),
+            Flux::Hll => Inner::Hll(b.numerical_flux(Hll).build()?),
+        })
+    }
+}
+
+#[pymethods]
+impl SolverSpec {
+    #[new]
+    #[pyo3(signature = (
+        vessel, *, model = "extended", elements = None, nodes = None, degree = 2,
+        quadrature_points = None, cfl = None, time_step = None, time_stepper = "ssp-rk3",
+        flux = "llf", scheme = "plain", inlet = None, outlet = None, initial = None
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        vessel: Vessel,
+        model: &str,
+        elements: Option<usize>,
+        nodes: Option<Vec<f64>>,
+        degree: usize,
+        quadrature_points: Option<usize>,
+        cfl: Option<f64>,
+        time_step: Option<f64>,
+        time_stepper: &str,
+        flux: &str,
+        scheme: &str,
+        inlet: Option<Boundary>,
+        outlet: Option<Boundary>,
+        initial: Option<Initial>,
+    ) -> PyResult<Self> {
+        let flux = match flux {
+            "llf" | "local-lax-friedrichs" => Flux::Llf,
+            "hll" => Flux::Hll,
+            other => {
+                return Err(configuration(format!(
+                    "unknown numerical flux `{other}` (expected one of: llf, hll)"
+                )));
+            }
+        };
+        Ok(Self {
+            vessel: vessel.inner,
+            model: model.parse().py()?,
+            elements,
+            nodes,
+            degree,
+            quadrature_points,
+            cfl,
+            time_step,
+            stepper: tableau(time_stepper)?,
+            stepper_name: time_stepper.to_string(),
+            flux,
+            scheme: scheme.parse().py()?,
+            inlet,
+            outlet,
+            initial: initial.map_or(InitialKind::Rest, |i| i.kind),
+        })
+    }
+
+    /// Builds the solver (validates every setting).
+    fn build(&self, py: Python<'_>) -> PyResult<Solver> {
+        Solver::from_spec(py, self.clone())
+    }
+
+    /// The model's name.
+    #[getter]
+    fn model(&self) -> &'static str {
+        self.model.name()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "SolverSpec(model={}, degree={}, elements={:?}, flux={:?}, time_stepper={}, scheme={})",
+            self.model.name(),
+            self.degree,
+            self.elements,
+            self.flux,
+            self.stepper_name,
+            self.scheme.name()
+        )
+    }
+}
+
+/// A run's report as a dict: t, steps, wall_s, stop, and (where they apply)
+/// residual, cycles, periodic_change.
+pub fn run_report<'py>(py: Python<'py>, r: &RunReport<f64>) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("t", r.t)?;
+    d.set_item("steps", r.steps)?;
+    d.set_item("wall_s", r.wall.as_secs_f64())?;
+    d.set_item(
+        "stop",
+        match r.stop {
+            StopReason::Reached => "reached",
+            StopReason::Observer => "observer",
+        },
+    )?;
+    d.set_item("residual", r.residual)?;
+    d.set_item("cycles", r.cycles)?;
+    d.set_item("periodic_change", r.periodic_change)?;
+    Ok(d)
+}
+
+/// Newton's report as a dict: iterations, residual, target, tolerance,
+/// floor, history, wall_s.
+pub fn newton_report<'py>(py: Python<'py>, r: &NewtonReport) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("iterations", r.iterations)?;
+    d.set_item("residual", r.residual)?;
+    d.set_item("target", r.target)?;
+    d.set_item("tolerance", r.tolerance)?;
+    d.set_item("floor", r.floor)?;
+    d.set_item("history", r.history.clone())?;
+    d.set_item("wall_s", r.wall.as_secs_f64())?;
+    Ok(d)
+}
+
+/// Samples as a table: z, area, flow, velocity, pressure.
+pub fn samples_table(py: Python<'_>, s: &[Sample<f64>]) -> Table {
+    Table::new(
+        py,
+        vec![
+            ("z", s.iter().map(|s| s.z).collect()),
+            ("area", s.iter().map(|s| s.area).collect()),
+            ("flow", s.iter().map(|s| s.flow).collect()),
+            ("velocity", s.iter().map(|s| s.velocity).collect()),
+            ("pressure", s.iter().map(|s| s.pressure).collect()),
+        ],
+    )
+}
+
+/// One sample as a dict.
+pub fn sample_dict<'py>(py: Python<'py>, s: &Sample<f64>) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("z", s.z)?;
+    d.set_item("area", s.area)?;
+    d.set_item("flow", s.flow)?;
+    d.set_item("velocity", s.velocity)?;
+    d.set_item("pressure", s.pressure)?;
+    Ok(d)
+}
+
+/// Newton's settings from the Python arguments (the Rust defaults where
+/// absent).
+pub fn newton(
+    tolerance: Option<f64>,
+    max_iterations: Option<usize>,
+) -> Result<SteadySolver, Error> {
+    let mut s = match tolerance {
+        Some(t) => SteadySolver::with_tolerance(t)?,
+        None => SteadySolver::default(),
+    };
+    if let Some(m) = max_iterations {
+        s.max_iterations = m;
+    }
+    s.validate()?;
+    Ok(s)
+}
+
+/// The periodic criterion from the Python arguments (the Rust defaults where
+/// absent: the inlet's period, 1 mmHg in Pa, 30 cycles, 100 samples).
+pub fn periodic(
+    tolerance: Option<f64>,
+    max_cycles: Option<usize>,
+    samples_per_cycle: Option<usize>,
+    period: Option<f64>,
+) -> PeriodicCriterion<f64> {
+    let mut c = PeriodicCriterion::default();
+    if let Some(t) = tolerance {
+        c.tolerance = t;
+    }
+    if let Some(m) = max_cycles {
+        c.max_cycles = m;
+    }
+    if let Some(s) = samples_per_cycle {
+        c.samples_per_cycle = s;
+    }
+    c.period = period;
+    c
+}
+
+/// A vessel's solver: runs (transient, steady, periodic), samples, probes
+/// and the radial field.
+///
+/// The GIL is released while it computes; a Python callable among its
+/// waveforms takes it back for each call. An error raises the exception of
+/// its kind (``NonPhysicalStateError`` with ``t``, ``z``, ``area``,
+/// ``flow``...); an exception raised by a callable is raised as it was.
+#[pyclass(module = "bloodflow1d")]
+pub struct Solver {
+    pub inner: Mutex<Inner>,
+    pub spec: SolverSpec,
+    slots: Vec<ErrorSlot>,
+}
+
+impl Solver {
+    /// Builds from a specification.
+    pub fn from_spec(py: Python<'_>, spec: SolverSpec) -> PyResult<Self> {
+        let slots = spec.slots();
+        let inner = py.detach(|| spec.build_inner());
+        let inner = Self::settle(&slots, inner)?;
+        Ok(Self {
+            inner: Mutex::new(inner),
+            spec,
+            slots,
+        })
+    }
+
+    /// The result, with a callable's exception first.
+    fn settle<T>(slots: &[ErrorSlot], r: Result<T, Error>) -> PyResult<T> {
+        if let Some(e) = take_callback_error(slots) {
+            return Err(e);
+        }
+        r.map_err(to_py)
+    }
+
+    /// Runs `f` on the solver without the GIL.
+    fn with<R: Send>(
+        &self,
+        py: Python<'_>,
+        f: impl FnOnce(&mut Inner) -> Result<R, Error> + Send,
+    ) -> PyResult<R> {
+        let r = py.detach(|| {
+            let mut inner = crate::errors::acquire(&self.inner)?;
+            f(&mut inner)
+        });
+        Self::settle(&self.slots, r)
+    }
+}
+
+#[pymethods]
+impl Solver {
+    /// Builds a solver: the same arguments as ``SolverSpec`` (which checks
+    /// them), then ``SolverSpec.build()``.
+    #[new]
+    #[pyo3(signature = (*args, **kwargs))]
+    fn new(
+        py: Python<'_>,
+        args: &Bound<'_, pyo3::types::PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let spec: SolverSpec = py.get_type::<SolverSpec>().call(args, kwargs)?.extract()?;
+        Self::from_spec(py, spec)
+    }
+
+    /// The specification it was built from.
+    #[getter]
+    fn spec(&self) -> SolverSpec {
+        self.spec.clone()
+    }
+
+    /// The current time.
+    #[getter]
+    fn time(&self, py: Python<'_>) -> PyResult<f64> {
+        self.with(py, |s| Ok(each!(s, s => s.time())))
+    }
+
+    /// Steps taken.
+    #[getter]
+    fn steps(&self, py: Python<'_>) -> PyResult<usize> {
+        self.with(py, |s| Ok(each!(s, s => s.steps())))
+    }
+
+    /// The last time step.
+    #[getter]
+    fn last_time_step(&self, py: Python<'_>) -> PyResult<f64> {
+        self.with(py, |s| Ok(each!(s, s => s.last_time_step())))
+    }
+
+    /// Degrees of freedom (2 per basis function per element).
+    #[getter]
+    fn degrees_of_freedom(&self, py: Python<'_>) -> PyResult<usize> {
+        self.with(py, |s| Ok(each!(s, s => s.degrees_of_freedom())))
+    }
+
+    /// The mesh's nodes.
+    #[getter]
+    fn nodes(&self, py: Python<'_>) -> PyResult<Vec<f64>> {
+        self.with(py, |s| Ok(each!(s, s => s.mesh().nodes().to_vec())))
+    }
+
+    /// Blood volume in the vessel, the integral of A over [0, L].
+    fn volume(&self, py: Python<'_>) -> PyResult<f64> {
+        self.with(py, |s| Ok(each!(s, s => s.volume())))
+    }
+
+    /// Advances to time t (explicit steps); returns the run's report.
+    fn advance_to<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyDict>> {
+        let r = self.with(py, |s| each!(s, s => s.advance_to(t)))?;
+        run_report(py, &r)
+    }
+
+    /// Takes n explicit steps.
+    fn advance_steps<'py>(&self, py: Python<'py>, n: usize) -> PyResult<Bound<'py, PyDict>> {
+        let r = self.with(py, |s| each!(s, s => s.advance_steps(n)))?;
+        run_report(py, &r)
+    }
+
+    /// The steady state by Newton's method with pseudo-transient
+    /// continuation (tolerance: relative residual per unit time, default
+    /// 1e-10, or the round-off floor if larger); returns Newton's report.
+    #[pyo3(signature = (tolerance = None, max_iterations = None))]
+    fn steady<'py>(
+        &self,
+        py: Python<'py>,
+        tolerance: Option<f64>,
+        max_iterations: Option<usize>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let newton = newton(tolerance, max_iterations).py()?;
+        let r = self.with(py, |s| each!(s, s => newton.solve(s)))?;
+        newton_report(py, &r)
+    }
+
+    /// Explicit time marching until the relative change per unit time is
+    /// below ``tolerance`` (or ``max_time`` is reached: an error).
+    #[pyo3(signature = (tolerance = 1e-6, max_time = 20.0))]
+    fn run_to_steady<'py>(
+        &self,
+        py: Python<'py>,
+        tolerance: f64,
+        max_time: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let c = SteadyCriterion {
+            tolerance,
+            max_time,
+        };
+        let r = self.with(py, |s| each!(s, s => s.run_to_steady(c)))?;
+        run_report(py, &r)
+    }
+
+    /// Cardiac cycles until the RMS pressure change between cycles is below
+    /// ``tolerance`` at every probe (default 1 mmHg in Pa, 133.322: give it
+    /// in your units). Without probes, the inlet, middle and outlet are
+    /// probed; after the run the probes hold the last cycle.
+    #[pyo3(signature = (tolerance = None, max_cycles = None, samples_per_cycle = None, period = None))]
+    fn run_periodic<'py>(
+        &self,
+        py: Python<'py>,
+        tolerance: Option<f64>,
+        max_cycles: Option<usize>,
+        samples_per_cycle: Option<usize>,
+        period: Option<f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let c = periodic(tolerance, max_cycles, samples_per_cycle, period);
+        let r = self.with(py, |s| each!(s, s => s.run_periodic(c)))?;
+        run_report(py, &r)
+    }
+
+    /// The represented state at z: a dict of z, area, flow, velocity,
+    /// pressure.
+    fn evaluate<'py>(&self, py: Python<'py>, z: f64) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.with(py, |s| each!(s, s => s.evaluate(z)))?;
+        sample_dict(py, &s)
+    }
+
+    /// ``n`` equally spaced samples over [0, L] as a Table (z, area, flow,
+    /// velocity, pressure).
+    #[pyo3(signature = (n = 601))]
+    fn sample(&self, py: Python<'_>, n: usize) -> PyResult<Table> {
+        let s = self.with(py, |s| each!(s, s => s.sample(n)))?;
+        Ok(samples_table(py, &s))
+    }
+
+    /// Samples at the given positions as a Table.
+    fn sample_at(&self, py: Python<'_>, z: Vec<f64>) -> PyResult<Table> {
+        let s = self.with(
+            py,
+            |s| each!(s, s => z.iter().map(|&z| s.evaluate(z)).collect::<Result<Vec<_>, _>>()),
+        )?;
+        Ok(samples_table(py, &s))
+    }
+
+    /// Adds a probe at z recording every ``every`` steps; returns its index.
+    #[pyo3(signature = (name, z, every = 1))]
+    fn add_probe(&self, py: Python<'_>, name: String, z: f64, every: usize) -> PyResult<usize> {
+        self.with(py, |s| each!(s, s => s.add_probe(name, z, every)))
+    }
+
+    /// Probes named inlet, mid, outlet.
+    #[pyo3(signature = (every = 1))]
+    fn add_standard_probes(&self, py: Python<'_>, every: usize) -> PyResult<()> {
+        self.with(py, |s| each!(s, s => s.add_standard_probes(every)))
+    }
+
+    /// Removes the probes.
+    fn clear_probes(&self, py: Python<'_>) -> PyResult<()> {
+        self.with(py, |s| {
+            each!(s, s => s.clear_probes());
+            Ok(())
+        })
+    }
+
+    /// The probes' records: a dict of name -> Table (t, pressure, flow,
+    /// area, velocity).
+    fn probes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let series = self.with(py, |s| Ok(each!(s, s => s.probes().to_vec())))?;
+        crate::network::probes_dict(py, &series)
+    }
+
+    /// The solution's coefficients (DG modes, then auxiliary unknowns).
+    fn state_vector(&self, py: Python<'_>) -> PyResult<Vec<f64>> {
+        self.with(py, |s| Ok(each!(s, s => s.state_vector().to_vec())))
+    }
+
+    /// Replaces the state (same length as ``state_vector()``).
+    fn set_state_vector(&self, py: Python<'_>, u: Vec<f64>) -> PyResult<()> {
+        self.with(py, |s| each!(s, s => s.set_state_vector(&u)))
+    }
+
+    /// The value of an end's auxiliary unknown (a Windkessel's capacitor
+    /// pressure: side "inlet" or "outlet", name as the end calls it).
+    fn auxiliary(&self, py: Python<'_>, side: &str, name: &str) -> PyResult<Option<f64>> {
+        let side = crate::network::side(side)?;
+        self.with(py, |s| Ok(each!(s, s => s.auxiliary(side, name))))
+    }
+
+    /// The 2D velocity field u_z, u_r over (z, r) from the current state:
+    /// ``nz`` sections (or the positions ``z``) with ``nr`` radial points,
+    /// by the ``reconstruction`` "kinematic" (default), "momentum" or
+    /// "paper-code". Sections where the momentum ODE meets a resonance get
+    /// NaN (their errors in ``gaps``).
+    #[pyo3(signature = (nz = 121, nr = 21, reconstruction = "kinematic", z = None))]
+    fn radial_field(
+        &self,
+        py: Python<'_>,
+        nz: usize,
+        nr: usize,
+        reconstruction: &str,
+        z: Option<Vec<f64>>,
+    ) -> PyResult<RadialField> {
+        let method: ReconstructionMethod = reconstruction.parse().py()?;
+        let length = bloodflow1d::physics::geometry::Geometry::length(&self.spec.vessel.geometry);
+        let z = match z {
+            Some(z) => z,
+            None if nz >= 2 => (0..nz)
+                .map(|i| length * i as f64 / (nz - 1) as f64)
+                .collect(),
+            None => {
+                return Err(to_py(
+                    bloodflow1d::ParameterError::new("nz", nz as f64, "at least 2 sections").into(),
+                ));
+            }
+        };
+        let closure = self.spec.vessel.closure;
+        let nu = self.spec.vessel.fluid.kinematic_viscosity();
+        let (field, gaps) = self.with(py, |s| {
+            each!(s, s => {
+                let sections = s.sections(&z)?;
+                let pressure = z
+                    .iter()
+                    .map(|&z| s.evaluate(z).map(|e| e.pressure))
+                    .collect::<Result<Vec<_>, _>>()?;
+                let recon = method.reconstruction(closure, nu, length.as_f64())?;
+                RsField::from_sections_skipping_resonances(&recon, &sections, &pressure, nr)
+            })
+        })?;
+        Ok(RadialField {
+            field,
+            gaps: gaps.into_iter().map(|e| e.to_string()).collect(),
+        })
+    }
+
+    /// Writes ``n`` samples (z, A, Q, U, p) to a CSV file.
+    #[pyo3(signature = (path, n = 601))]
+    fn write_csv(&self, py: Python<'_>, path: std::path::PathBuf, n: usize) -> PyResult<()> {
+        self.with(py, |s| each!(s, s => s.write_csv(&path, n)))
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Solver({})", self.spec.__repr__())
+    }
+}
+
+/// The reconstructed 2D velocity field: ``z``, ``radius``, ``pressure`` per
+/// section (shape (nz,)), ``r``, ``axial``, ``radial`` (shape (nz, nr)).
+#[pyclass(frozen, module = "bloodflow1d")]
+pub struct RadialField {
+    field: RsField<f64>,
+    /// Messages of the sections skipped at a resonance.
+    #[pyo3(get)]
+    gaps: Vec<String>,
+}
+
+fn grid<'py>(
+    py: Python<'py>,
+    v: &[f64],
+    nz: usize,
+    nr: usize,
+) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+    use numpy::PyArrayMethods;
+    numpy::PyArray1::from_slice(py, v).reshape([nz, nr])
+}
+
+#[pymethods]
+impl RadialField {
+    /// Axial stations.
+    #[getter]
+    fn z<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        numpy::PyArray1::from_slice(py, &self.field.z)
+    }
+    /// Lumen radius at each station.
+    #[getter]
+    fn radius<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        numpy::PyArray1::from_slice(py, &self.field.radius)
+    }
+    /// Pressure at each station.
+    #[getter]
+    fn pressure<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        numpy::PyArray1::from_slice(py, &self.field.pressure)
+    }
+    /// Radii r[i, j].
+    #[getter]
+    fn r<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        grid(py, &self.field.r, self.field.nz, self.field.nr)
+    }
+    /// u_z[i, j].
+    #[getter]
+    fn axial<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        grid(py, &self.field.axial, self.field.nz, self.field.nr)
+    }
+    /// u_r[i, j].
+    #[getter]
+    fn radial<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        grid(py, &self.field.radial, self.field.nz, self.field.nr)
+    }
+    /// Writes the field as CSV (z, r, u_z, u_r, p).
+    fn write_csv(&self, path: std::path::PathBuf) -> PyResult<()> {
+        self.field.write_csv(path).py()
+    }
+    /// Writes the field as a ParaView VTK structured grid.
+    fn write_vtk(&self, path: std::path::PathBuf) -> PyResult<()> {
+        self.field.write_vtk(path).py()
+    }
+}
