@@ -9,6 +9,7 @@
 mod boundary;
 mod errors;
 mod network;
+mod observe;
 mod physics;
 mod solver;
 mod sweep;

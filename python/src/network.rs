@@ -18,6 +18,7 @@ use pyo3::types::PyDict;
 
 use crate::boundary::{Boundary, ErrorSlot, take_callback_error};
 use crate::errors::{IntoPy, configuration, to_py};
+use crate::observe::PyObserver;
 use crate::solver::{
     PyModel, SolverSpec, newton, newton_report, periodic, run_report, sample_dict,
 };
@@ -331,10 +332,17 @@ impl NetworkSolver {
         self.with(py, |s| Ok(each_net!(s, s => s.degrees_of_freedom())))
     }
 
-    /// Advances to time t.
-    fn advance_to<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyDict>> {
-        let r = self.with(py, |s| each_net!(s, s => s.advance_to(t)))?;
-        run_report(py, &r)
+    /// Advances to time t (``progress``, Ctrl-C: as ``Solver.advance_to``).
+    #[pyo3(signature = (t, progress = false))]
+    fn advance_to<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+        progress: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let mut obs = PyObserver::new(progress, "network advance_to");
+        let r = self.with(py, |s| each_net!(s, s => s.advance_to_with(t, &mut obs)));
+        run_report(py, &obs.result(r)?)
     }
 
     /// Takes n steps.
@@ -389,7 +397,8 @@ impl NetworkSolver {
 
     /// Cardiac cycles to the periodic state (see ``Solver.run_periodic``);
     /// without probes, every vessel's inlet, middle and outlet are probed.
-    #[pyo3(signature = (tolerance = None, max_cycles = None, samples_per_cycle = None, period = None))]
+    #[pyo3(signature = (tolerance = None, max_cycles = None, samples_per_cycle = None,
+        period = None, progress = false))]
     fn run_periodic<'py>(
         &self,
         py: Python<'py>,
@@ -397,10 +406,12 @@ impl NetworkSolver {
         max_cycles: Option<usize>,
         samples_per_cycle: Option<usize>,
         period: Option<f64>,
+        progress: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let c = periodic(tolerance, max_cycles, samples_per_cycle, period);
-        let r = self.with(py, |s| each_net!(s, s => s.run_periodic(c)))?;
-        run_report(py, &r)
+        let mut obs = PyObserver::new(progress, "network run_periodic");
+        let r = self.with(py, |s| each_net!(s, s => s.run_periodic_with(c, &mut obs)));
+        run_report(py, &obs.result(r)?)
     }
 
     /// The state in a vessel (name or index) at z: a dict.

@@ -59,9 +59,11 @@ impl Geometry {
         ))
     }
 
-    /// The paper's stenosis: R0(z) = Rmax (1 - severity exp(-50 g(z)^4)) with
-    /// the throat at the middle (lengths in cm, or in units where
-    /// 1 cm = ``length_scale``).
+    /// The paper's stenosis: R0(z) = Rmax - s Rmax exp(-50 g(z)^4) with
+    /// g(z) = z - 3.4 + 0.95 exp(-0.5 (z - 2.5)^2), z in cm (or in units
+    /// where 1 cm = ``length_scale``: 0.01 for metres, or a factor that
+    /// stretches the lesion); the throat, R0 = (1 - s) Rmax, lies near
+    /// z = 2.45 cm.
     #[staticmethod]
     #[pyo3(signature = (length, max_radius, severity, length_scale = 1.0))]
     fn paper_stenosis(

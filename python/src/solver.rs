@@ -11,8 +11,8 @@ use bloodflow1d::physics::any_model::{AnyModel, ModelKind};
 use bloodflow1d::physics::closure::PowerLawProfile as RsProfile;
 use bloodflow1d::physics::wall::SqrtAreaWall;
 use bloodflow1d::prelude::{
-    InitialCondition, PeriodicCriterion, RunReport, Sample, SolverBuilder, State, SteadyCriterion,
-    StopReason,
+    InitialCondition, PeriodicCriterion, RunReport, Sample, Side, SolverBuilder, State,
+    SteadyCriterion, StopReason,
 };
 use bloodflow1d::radial::{RadialField as RsField, ReconstructionMethod};
 use bloodflow1d::solver::Solver as RsSolver;
@@ -22,6 +22,7 @@ use pyo3::types::PyDict;
 
 use crate::boundary::{Boundary, ErrorSlot, take_callback_error};
 use crate::errors::{IntoPy, configuration, to_py};
+use crate::observe::PyObserver;
 use crate::physics::{DynGeometry, PyVesselType, Vessel};
 use crate::table::Table;
 
@@ -409,7 +410,7 @@ pub fn periodic(
 pub struct Solver {
     pub inner: Mutex<Inner>,
     pub spec: SolverSpec,
-    slots: Vec<ErrorSlot>,
+    slots: Mutex<Vec<ErrorSlot>>,
 }
 
 impl Solver {
@@ -421,8 +422,26 @@ impl Solver {
         Ok(Self {
             inner: Mutex::new(inner),
             spec,
-            slots,
+            slots: Mutex::new(slots),
         })
+    }
+
+    /// Replaces the condition at one end.
+    fn replace_end(&self, py: Python<'_>, side: Side, end: Boundary) -> PyResult<()> {
+        let boxed = end.spec.boxed::<PyModel>();
+        self.with(py, move |s| {
+            each!(s, s => match side {
+                Side::Left => s.set_inlet(boxed),
+                Side::Right => s.set_outlet(boxed),
+            })
+        })?;
+        if let Some(slot) = end.slot {
+            self.slots
+                .lock()
+                .map_err(|_| configuration("the solver was poisoned by a panic"))?
+                .push(slot);
+        }
+        Ok(())
     }
 
     /// The result, with a callable's exception first.
@@ -443,7 +462,11 @@ impl Solver {
             let mut inner = crate::errors::acquire(&self.inner)?;
             f(&mut inner)
         });
-        Self::settle(&self.slots, r)
+        let slots = self
+            .slots
+            .lock()
+            .map_err(|_| configuration("the solver was poisoned by a panic"))?;
+        Self::settle(&slots, r)
     }
 }
 
@@ -504,9 +527,18 @@ impl Solver {
     }
 
     /// Advances to time t (explicit steps); returns the run's report.
-    fn advance_to<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyDict>> {
-        let r = self.with(py, |s| each!(s, s => s.advance_to(t)))?;
-        run_report(py, &r)
+    /// ``progress`` prints a line every 5 s; Ctrl-C stops the run (the
+    /// solver keeps its last step) and raises KeyboardInterrupt.
+    #[pyo3(signature = (t, progress = false))]
+    fn advance_to<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+        progress: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let mut obs = PyObserver::new(progress, "advance_to");
+        let r = self.with(py, |s| each!(s, s => s.advance_to_with(t, &mut obs)));
+        run_report(py, &obs.result(r)?)
     }
 
     /// Takes n explicit steps.
@@ -532,26 +564,29 @@ impl Solver {
 
     /// Explicit time marching until the relative change per unit time is
     /// below ``tolerance`` (or ``max_time`` is reached: an error).
-    #[pyo3(signature = (tolerance = 1e-6, max_time = 20.0))]
+    #[pyo3(signature = (tolerance = 1e-6, max_time = 20.0, progress = false))]
     fn run_to_steady<'py>(
         &self,
         py: Python<'py>,
         tolerance: f64,
         max_time: f64,
+        progress: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let c = SteadyCriterion {
             tolerance,
             max_time,
         };
-        let r = self.with(py, |s| each!(s, s => s.run_to_steady(c)))?;
-        run_report(py, &r)
+        let mut obs = PyObserver::new(progress, "run_to_steady");
+        let r = self.with(py, |s| each!(s, s => s.run_to_steady_with(c, &mut obs)));
+        run_report(py, &obs.result(r)?)
     }
 
     /// Cardiac cycles until the RMS pressure change between cycles is below
     /// ``tolerance`` at every probe (default 1 mmHg in Pa, 133.322: give it
     /// in your units). Without probes, the inlet, middle and outlet are
     /// probed; after the run the probes hold the last cycle.
-    #[pyo3(signature = (tolerance = None, max_cycles = None, samples_per_cycle = None, period = None))]
+    #[pyo3(signature = (tolerance = None, max_cycles = None, samples_per_cycle = None,
+        period = None, progress = false))]
     fn run_periodic<'py>(
         &self,
         py: Python<'py>,
@@ -559,10 +594,24 @@ impl Solver {
         max_cycles: Option<usize>,
         samples_per_cycle: Option<usize>,
         period: Option<f64>,
+        progress: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let c = periodic(tolerance, max_cycles, samples_per_cycle, period);
-        let r = self.with(py, |s| each!(s, s => s.run_periodic(c)))?;
-        run_report(py, &r)
+        let mut obs = PyObserver::new(progress, "run_periodic");
+        let r = self.with(py, |s| each!(s, s => s.run_periodic_with(c, &mut obs)));
+        run_report(py, &obs.result(r)?)
+    }
+
+    /// Replaces the inlet's condition between runs (the state is kept; the
+    /// new end starts from it): a steady inflow to settle, say, then the
+    /// periodic one.
+    fn set_inlet(&self, py: Python<'_>, inlet: Boundary) -> PyResult<()> {
+        self.replace_end(py, Side::Left, inlet)
+    }
+
+    /// Replaces the outlet's condition between runs.
+    fn set_outlet(&self, py: Python<'_>, outlet: Boundary) -> PyResult<()> {
+        self.replace_end(py, Side::Right, outlet)
     }
 
     /// The represented state at z: a dict of z, area, flow, velocity,

@@ -1,0 +1,61 @@
+"""Run control from Python: replacing an end between runs, progress lines,
+and Ctrl-C stopping a run with the solver's state kept."""
+
+import _thread
+import math
+import threading
+
+import pytest
+
+import bloodflow1d as bf
+from conftest import OPENBF
+from test_periodic import cca_solver
+
+
+def slow_cca(inflow):
+    """The CCA with a ten times larger capacitor (R2 C = 3.3 s): from rest
+    it takes many cycles to charge."""
+    beta = 4.0 / 3.0 * math.sqrt(math.pi) * 7.0e5 * 3.0e-4
+    vessel = bf.Vessel(bf.Geometry.uniform(0.126, 3.0e-3),
+                       bf.Wall.from_beta(beta, math.pi * 3.0e-3**2, 10.9e3),
+                       bf.PowerLawProfile(2.0), bf.Fluid.with_dynamic_viscosity(1060.0, 4.0e-3))
+    return bf.Solver(vessel, model="classical", elements=24, degree=2,
+                     inlet=bf.Boundary.flow(inflow),
+                     outlet=bf.Boundary.windkessel(2.4875e8, 1.8697e9, 1.7529e-9))
+
+
+def test_settling_at_the_mean_inflow_cuts_the_cycles():
+    # to 1 Pa between cycles: the capacitor's deficit shrinks by
+    # exp(-T / (R2 C)) = 0.72 a cycle, so each run ends within about
+    # 1 / (1 - 0.72) = 3.6 Pa of the periodic state (1 mmHg would stop
+    # a run from rest 2.5 mmHg short of it)
+    table = bf.PeriodicSpline.read(OPENBF / "cca_inlet.dat")
+    from_rest = slow_cca(table)
+    cold = from_rest.run_periodic(tolerance=1.0, max_cycles=200)
+    settled = slow_cca(table.mean)
+    settled.steady()
+    settled.set_inlet(bf.Boundary.flow(table))
+    warm = settled.run_periodic(tolerance=1.0, max_cycles=200)
+    assert warm["cycles"] < cold["cycles"], (warm["cycles"], cold["cycles"])
+    a, b = from_rest.probes()["outlet"].pressure, settled.probes()["outlet"].pressure
+    assert abs(a.mean() - b.mean()) < 10.0  # Pa
+
+
+def test_progress_lines_go_to_stderr(capfd):
+    solver = cca_solver(bf.PeriodicSpline.read(OPENBF / "cca_inlet.dat"))
+    solver.advance_to(0.01, progress=True)
+    err = capfd.readouterr().err
+    assert "[advance_to] t = " in err
+
+
+def test_ctrl_c_stops_a_run_and_keeps_the_state():
+    solver = cca_solver(bf.PeriodicSpline.read(OPENBF / "cca_inlet.dat"))
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        solver.advance_to(1e3)  # far longer than the test waits
+    timer.join()
+    t = solver.time
+    assert 0.0 < t < 1e3
+    solver.advance_steps(1)  # still usable
+    assert solver.time > t
