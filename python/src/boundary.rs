@@ -51,12 +51,36 @@ impl PeriodicSpline {
         Ok(Self { inner })
     }
 
-    /// Reads a two-column table (t, value) such as openBF's inflow ``.dat``.
+    /// Reads a two-column table (t, value) such as openBF's inflow ``.dat``
+    /// (closed: the last sample one period after the first). ``linear``
+    /// interpolates linearly, as openBF does (a cubic spline through a
+    /// sparse table with a sharp systole can swing below its samples).
     #[staticmethod]
-    fn read(path: std::path::PathBuf) -> PyResult<Self> {
-        Ok(Self {
-            inner: RsSpline::read(path).py()?,
-        })
+    #[pyo3(signature = (path, linear = false))]
+    fn read(path: std::path::PathBuf, linear: bool) -> PyResult<Self> {
+        let mut inner = RsSpline::read(path).py()?;
+        if linear {
+            inner = inner.piecewise_linear();
+        }
+        Ok(Self { inner })
+    }
+
+    /// The table's times (closed: the last one period after the first).
+    #[getter]
+    fn times(&self) -> Vec<f64> {
+        self.inner.times().to_vec()
+    }
+
+    /// The table's values.
+    #[getter]
+    fn values(&self) -> Vec<f64> {
+        self.inner.values().to_vec()
+    }
+
+    /// Whether it interpolates linearly.
+    #[getter]
+    fn linear(&self) -> bool {
+        self.inner.is_piecewise_linear()
     }
 
     /// The table with its times and values multiplied by ``time`` and ``value``
@@ -119,37 +143,56 @@ impl FourierSeries {
     }
 }
 
-/// A waveform from a Python object, and the slot its callable's
-/// exceptions go to.
-pub fn waveform(obj: &Bound<'_, PyAny>) -> PyResult<(Waveform<f64>, Option<ErrorSlot>)> {
+/// A waveform as given: ready, or a Python callable whose Rust closure
+/// (and the slot its exceptions go to) is made anew for every solver built,
+/// so that each solver sees only its own callable's exceptions.
+#[derive(Clone)]
+pub enum WaveSpec {
+    Ready(Waveform<f64>),
+    Callable(Arc<Py<PyAny>>),
+}
+
+impl WaveSpec {
+    /// The waveform for one solver; a callable's slot is added to `slots`.
+    pub fn realize(&self, slots: &mut Vec<ErrorSlot>) -> Waveform<f64> {
+        match self {
+            Self::Ready(w) => w.clone(),
+            Self::Callable(f) => {
+                let f = f.clone();
+                let slot: ErrorSlot = Arc::new(Mutex::new(None));
+                slots.push(slot.clone());
+                Waveform::function(move |t: f64| {
+                    Python::attach(|py| {
+                        match f.call1(py, (t,)).and_then(|v| v.extract::<f64>(py)) {
+                            Ok(v) => v,
+                            Err(e) => {
+                                if let Ok(mut s) = slot.lock() {
+                                    s.get_or_insert(e);
+                                }
+                                // a NaN boundary value stops the run at this time
+                                f64::NAN
+                            }
+                        }
+                    })
+                })
+            }
+        }
+    }
+}
+
+/// A waveform from a Python object.
+pub fn waveform(obj: &Bound<'_, PyAny>) -> PyResult<WaveSpec> {
     if let Ok(s) = obj.extract::<PyRef<'_, PeriodicSpline>>() {
-        return Ok((s.inner.clone().into(), None));
+        return Ok(WaveSpec::Ready(s.inner.clone().into()));
     }
     if let Ok(s) = obj.extract::<PyRef<'_, FourierSeries>>() {
-        return Ok((s.inner.clone().into(), None));
+        return Ok(WaveSpec::Ready(s.inner.clone().into()));
     }
     if let Ok(c) = obj.extract::<f64>() {
-        return Ok((Waveform::Constant(c), None));
+        return Ok(WaveSpec::Ready(Waveform::Constant(c)));
     }
     if obj.is_callable() {
-        let f: Py<PyAny> = obj.clone().unbind();
-        let slot: ErrorSlot = Arc::new(Mutex::new(None));
-        let seen = slot.clone();
-        let w = Waveform::function(move |t: f64| {
-            Python::attach(|py| {
-                match f.call1(py, (t,)).and_then(|v| v.extract::<f64>(py)) {
-                    Ok(v) => v,
-                    Err(e) => {
-                        if let Ok(mut s) = seen.lock() {
-                            s.get_or_insert(e);
-                        }
-                        // a NaN boundary value stops the run at this time
-                        f64::NAN
-                    }
-                }
-            })
-        });
-        return Ok((w, Some(slot)));
+        return Ok(WaveSpec::Callable(Arc::new(obj.clone().unbind())));
     }
     Err(configuration(format!(
         "a waveform must be a number, a PeriodicSpline, a FourierSeries or a callable f(t), not \
@@ -161,15 +204,22 @@ pub fn waveform(obj: &Bound<'_, PyAny>) -> PyResult<(Waveform<f64>, Option<Error
 /// An end condition as data.
 #[derive(Clone)]
 pub enum EndSpec {
+    /// A condition of a waveform, made for each solver.
+    OfWaveform(fn(Waveform<f64>) -> BoundaryCondition<f64>, WaveSpec),
     Characteristic(BoundaryCondition<f64>),
     Windkessel(ThreeElementWindkessel<f64>),
     Resistance(Resistance<f64>),
 }
 
 impl EndSpec {
-    /// The boxed end condition for a solver of model `M`.
-    pub fn boxed<M: Model<f64> + 'static>(&self) -> Box<dyn EndCondition<f64, M>> {
+    /// The boxed end condition for one solver of model `M` (a callable's
+    /// slot is added to `slots`).
+    pub fn boxed<M: Model<f64> + 'static>(
+        &self,
+        slots: &mut Vec<ErrorSlot>,
+    ) -> Box<dyn EndCondition<f64, M>> {
         match self {
+            Self::OfWaveform(make, w) => Box::new(make(w.realize(slots))),
             Self::Characteristic(b) => Box::new(b.clone()),
             Self::Windkessel(w) => Box::new(w.clone()),
             Self::Resistance(r) => Box::new(*r),
@@ -188,7 +238,6 @@ impl EndSpec {
 #[derive(Clone)]
 pub struct Boundary {
     pub spec: EndSpec,
-    pub slot: Option<ErrorSlot>,
     description: String,
 }
 
@@ -197,20 +246,20 @@ impl Boundary {
     fn of_waveform(
         obj: &Bound<'_, PyAny>,
         make: fn(Waveform<f64>) -> BoundaryCondition<f64>,
-        name: &str,
+        name: &'static str,
     ) -> PyResult<Self> {
-        let (w, slot) = waveform(obj)?;
-        Ok(Self::characteristic(
-            make(w),
-            slot,
-            format!("Boundary.{name}({})", obj.repr()?),
-        ))
+        let w = waveform(obj)?;
+        // the condition's own checks, on a sample of it
+        make(w.realize(&mut Vec::new())).check_values(name).py()?;
+        Ok(Self {
+            spec: EndSpec::OfWaveform(make, w),
+            description: format!("Boundary.{name}({})", obj.repr()?),
+        })
     }
 
-    fn characteristic(b: BoundaryCondition<f64>, slot: Option<ErrorSlot>, d: String) -> Self {
+    fn characteristic(b: BoundaryCondition<f64>, d: String) -> Self {
         Self {
             spec: EndSpec::Characteristic(b),
-            slot,
             description: d,
         }
     }
@@ -224,7 +273,8 @@ impl Boundary {
         Self::of_waveform(q, BoundaryCondition::flow, "flow")
     }
 
-    /// A prescribed pressure p(t).
+    /// A prescribed pressure p(t) (for the extended model the total
+    /// p = p1 + p2, as every sampled pressure).
     #[staticmethod]
     fn pressure(p: &Bound<'_, PyAny>) -> PyResult<Self> {
         Self::of_waveform(p, BoundaryCondition::pressure, "pressure")
@@ -246,7 +296,6 @@ impl Boundary {
     fn non_reflecting() -> Self {
         Self::characteristic(
             BoundaryCondition::non_reflecting(),
-            None,
             "Boundary.non_reflecting()".into(),
         )
     }
@@ -256,7 +305,6 @@ impl Boundary {
     fn reflection(coefficient: f64) -> PyResult<Self> {
         Ok(Self::characteristic(
             BoundaryCondition::reflection(coefficient).py()?,
-            None,
             format!("Boundary.reflection({coefficient})"),
         ))
     }
@@ -270,7 +318,6 @@ impl Boundary {
             spec: EndSpec::Windkessel(
                 ThreeElementWindkessel::new(r1, r2, compliance, venous_pressure).py()?,
             ),
-            slot: None,
             description: format!(
                 "Boundary.windkessel({r1}, {r2}, {compliance}, {venous_pressure})"
             ),
@@ -283,7 +330,6 @@ impl Boundary {
     fn resistance(resistance: f64, outflow_pressure: f64) -> PyResult<Self> {
         Ok(Self {
             spec: EndSpec::Resistance(Resistance::new(resistance, outflow_pressure).py()?),
-            slot: None,
             description: format!("Boundary.resistance({resistance}, {outflow_pressure})"),
         })
     }

@@ -35,6 +35,16 @@ pub fn side(name: &str) -> PyResult<Side> {
     }
 }
 
+/// A probe's name must not be taken (the records are a dict by name).
+pub fn unique_probe(probes: &[TimeSeries<f64>], name: &str) -> Result<(), Error> {
+    if probes.iter().any(|p| p.probe.name == name) {
+        return Err(Error::Configuration(format!(
+            "a probe named `{name}` exists already (names key the probes' records)"
+        )));
+    }
+    Ok(())
+}
+
 /// Probe records as a dict of name -> Table.
 pub fn probes_dict<'py>(
     py: Python<'py>,
@@ -76,7 +86,8 @@ macro_rules! each_net {
 /// spec)`` (the spec's inlet and outlet only at ends that are boundaries of
 /// the network), ``join([(i, "outlet"), (j, "inlet"), ...])``, then
 /// ``build()``. Every vessel uses the local Lax-Friedrichs flux; the time
-/// step and stepper are the network's.
+/// step and stepper are the network's (``cfl`` or ``time_step``,
+/// ``time_stepper``), not the vessels'.
 #[pyclass(module = "bloodflow1d")]
 #[derive(Clone)]
 pub struct Network {
@@ -85,6 +96,8 @@ pub struct Network {
     continuity: PressureContinuity,
     multirate: Option<usize>,
     cfl: Option<f64>,
+    time_step: Option<f64>,
+    stepper: bloodflow1d::numerics::time::ShuOsherTableau<f64>,
 }
 
 #[pymethods]
@@ -92,10 +105,23 @@ impl Network {
     /// An empty network; ``continuity`` "total" (default: p + rho U^2/2
     /// continuous at junctions) or "static"; ``multirate`` the number of
     /// rate levels for multirate stepping across vessels (None: one global
-    /// step).
+    /// step); ``cfl`` (default 0.5) or a fixed ``time_step``;
+    /// ``time_stepper`` as for ``SolverSpec``.
     #[new]
-    #[pyo3(signature = (continuity = "total", multirate = None, cfl = None))]
-    fn new(continuity: &str, multirate: Option<usize>, cfl: Option<f64>) -> PyResult<Self> {
+    #[pyo3(signature = (continuity = "total", multirate = None, cfl = None, time_step = None,
+        time_stepper = "ssp-rk3"))]
+    fn new(
+        continuity: &str,
+        multirate: Option<usize>,
+        cfl: Option<f64>,
+        time_step: Option<f64>,
+        time_stepper: &str,
+    ) -> PyResult<Self> {
+        if cfl.is_some() && time_step.is_some() {
+            return Err(configuration(
+                "give either cfl (a stable step from the wave speeds) or time_step (fixed), not both",
+            ));
+        }
         let continuity = match continuity {
             "total" => PressureContinuity::Total,
             "static" => PressureContinuity::Static,
@@ -111,11 +137,21 @@ impl Network {
             continuity,
             multirate,
             cfl,
+            time_step,
+            stepper: crate::solver::tableau(time_stepper)?,
         })
     }
 
     /// Adds a vessel; returns its index.
     fn add_vessel(&mut self, name: String, spec: SolverSpec) -> PyResult<usize> {
+        let given = spec.time_settings();
+        if !given.is_empty() {
+            return Err(configuration(format!(
+                "vessel `{name}`: {} belong to the network (Network(cfl=..., time_step=..., \
+                 time_stepper=...)), not to its vessels",
+                given.join(", ")
+            )));
+        }
         if !spec.is_llf() {
             return Err(configuration(format!(
                 "vessel `{name}`: networks use the local Lax-Friedrichs flux (flux=\"llf\")"
@@ -143,8 +179,8 @@ impl Network {
     /// Builds the network's solver (validates the topology: every end a
     /// boundary with a condition or in exactly one junction).
     fn build(&self, py: Python<'_>) -> PyResult<NetworkSolver> {
-        let slots = self.slots();
-        let r = py.detach(|| self.build_rust());
+        let mut slots = Vec::new();
+        let r = py.detach(|| self.build_rust(&mut slots));
         if let Some(e) = take_callback_error(&slots) {
             return Err(e);
         }
@@ -161,13 +197,9 @@ impl Network {
 }
 
 impl Network {
-    /// The slots of the Python callables among the vessels' ends.
-    pub fn slots(&self) -> Vec<ErrorSlot> {
-        self.vessels.iter().flat_map(|v| v.1.slots()).collect()
-    }
-
-    /// The Rust network solver (the GIL is not needed).
-    pub fn build_rust(&self) -> Result<RsNetwork<f64, PyModel>, Error> {
+    /// The Rust network solver (the GIL is not needed); the slots of its
+    /// Python callables are added to `slots`.
+    pub fn build_rust(&self, slots: &mut Vec<ErrorSlot>) -> Result<RsNetwork<f64, PyModel>, Error> {
         let mut net = NetworkBuilder::new();
         net.coupling(bloodflow1d::network::junction::JunctionCoupling {
             continuity: self.continuity,
@@ -176,11 +208,15 @@ impl Network {
         if let Some(c) = self.cfl {
             net.cfl(c);
         }
+        if let Some(dt) = self.time_step {
+            net.fixed_time_step(dt);
+        }
+        net.time_stepper(self.stepper.clone());
         if let Some(levels) = self.multirate {
             net.time_stepping(TimeStepping::Multirate { max_levels: levels });
         }
         for (name, spec) in &self.vessels {
-            net.add_vessel(name.clone(), spec.builder());
+            net.add_vessel(name.clone(), spec.builder(slots));
         }
         for j in &self.junctions {
             net.join(j.iter().copied());
@@ -380,19 +416,36 @@ impl NetworkSolver {
         for (v, s, b) in &ends {
             list.push((self.vessel_index(v)?, side(s)?, b.spec.clone()));
         }
-        let r = self.with(py, move |s| match s {
-            NetInner::Built(n) => {
-                let ends: Vec<(usize, Side, End<f64, PyModel>)> =
-                    list.iter().map(|(i, s, e)| (*i, *s, e.boxed())).collect();
-                n.settle_with(&newton, ends)
+        // the slots of the callables among the temporary ends
+        let extra: Mutex<Vec<ErrorSlot>> = Mutex::new(Vec::new());
+        let r = self.with(py, |s| {
+            let mut slots = Vec::new();
+            let r = match s {
+                NetInner::Built(n) => {
+                    let ends: Vec<(usize, Side, End<f64, PyModel>)> = list
+                        .iter()
+                        .map(|(i, s, e)| (*i, *s, e.boxed(&mut slots)))
+                        .collect();
+                    n.settle_with(&newton, ends)
+                }
+                NetInner::OpenBf(n, _) => {
+                    let ends: Vec<(usize, Side, End<f64, OpenBfVesselModel>)> = list
+                        .iter()
+                        .map(|(i, s, e)| (*i, *s, e.boxed(&mut slots)))
+                        .collect();
+                    n.settle_with(&newton, ends)
+                }
+            };
+            if let Ok(mut e) = extra.lock() {
+                *e = slots;
             }
-            NetInner::OpenBf(n, _) => {
-                let ends: Vec<(usize, Side, End<f64, OpenBfVesselModel>)> =
-                    list.iter().map(|(i, s, e)| (*i, *s, e.boxed())).collect();
-                n.settle_with(&newton, ends)
-            }
-        })?;
-        newton_report(py, &r)
+            r
+        });
+        let extra = extra.into_inner().unwrap_or_default();
+        if let Some(e) = take_callback_error(&extra) {
+            return Err(e);
+        }
+        newton_report(py, &r?)
     }
 
     /// Cardiac cycles to the periodic state (see ``Solver.run_periodic``);
@@ -426,6 +479,46 @@ impl NetworkSolver {
         sample_dict(py, &s)
     }
 
+    /// ``n`` equally spaced samples over a vessel (name or index) as a Table.
+    #[pyo3(signature = (vessel, n = 101))]
+    fn sample(&self, py: Python<'_>, vessel: &Bound<'_, PyAny>, n: usize) -> PyResult<Table> {
+        let i = self.vessel_index(vessel)?;
+        if n < 2 {
+            return Err(to_py(
+                ParameterError::new("n", n as f64, "at least 2 samples").into(),
+            ));
+        }
+        let s = self.with(py, |s| {
+            each_net!(s, s => {
+                let l = bloodflow1d::prelude::BalanceLaw::length(s.model(i));
+                (0..n)
+                    .map(|k| s.evaluate(i, l * k as f64 / (n - 1) as f64))
+                    .collect::<Result<Vec<_>, _>>()
+            })
+        })?;
+        Ok(crate::solver::samples_table(py, &s))
+    }
+
+    /// Blood volume in a vessel (name or index).
+    fn volume(&self, py: Python<'_>, vessel: &Bound<'_, PyAny>) -> PyResult<f64> {
+        let i = self.vessel_index(vessel)?;
+        self.with(py, |s| Ok(each_net!(s, s => s.volume(i))))
+    }
+
+    /// The last time step.
+    #[getter]
+    fn last_time_step(&self, py: Python<'_>) -> PyResult<f64> {
+        self.with(py, |s| Ok(each_net!(s, s => s.last_time_step())))
+    }
+
+    /// Removes the probes.
+    fn clear_probes(&self, py: Python<'_>) -> PyResult<()> {
+        self.with(py, |s| {
+            each_net!(s, s => s.clear_probes());
+            Ok(())
+        })
+    }
+
     /// Adds a probe in a vessel (name or index) at z; returns its index.
     #[pyo3(signature = (vessel, name, z, every = 1))]
     fn add_probe(
@@ -437,7 +530,12 @@ impl NetworkSolver {
         every: usize,
     ) -> PyResult<usize> {
         let i = self.vessel_index(vessel)?;
-        self.with(py, |s| each_net!(s, s => s.add_probe(i, name, z, every)))
+        self.with(py, |s| {
+            each_net!(s, s => {
+                unique_probe(s.probes(), &name)?;
+                s.add_probe(i, name, z, every)
+            })
+        })
     }
 
     /// Probes at every vessel's inlet, middle and outlet (named

@@ -220,7 +220,10 @@ impl Wall {
         })
     }
 
-    /// Boileau et al. (2015): p = p_d + (beta / A_d)(sqrt(A) - sqrt(A_d)).
+    /// Boileau et al. (2015): p = p_d + (beta / A_d)(sqrt(A) - sqrt(A_d)),
+    /// i.e. G = beta / A_d with ``external_pressure`` = p_d; the law's
+    /// reference area is the vessel's A0(z) (``reference_area`` only sets
+    /// the stiffness).
     #[staticmethod]
     #[pyo3(signature = (beta, reference_area, external_pressure = 0.0))]
     fn from_beta(beta: f64, reference_area: f64, external_pressure: f64) -> PyResult<Self> {

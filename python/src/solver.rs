@@ -53,7 +53,7 @@ macro_rules! each {
 }
 
 /// The time stepper of a name.
-fn tableau(name: &str) -> PyResult<ShuOsherTableau<f64>> {
+pub fn tableau(name: &str) -> PyResult<ShuOsherTableau<f64>> {
     Ok(match name {
         "ssp-rk3" => SspRk3.into(),
         "ssp-rk2" => SspRk2.into(),
@@ -82,7 +82,7 @@ enum InitialKind {
     Rest,
     RestAt(f64),
     UniformFlow(f64),
-    Function(std::sync::Arc<Py<PyAny>>, ErrorSlot),
+    Function(std::sync::Arc<Py<PyAny>>),
 }
 
 #[pymethods]
@@ -113,7 +113,7 @@ impl Initial {
     #[staticmethod]
     fn function(f: Py<PyAny>) -> Self {
         Self {
-            kind: InitialKind::Function(std::sync::Arc::new(f), Default::default()),
+            kind: InitialKind::Function(std::sync::Arc::new(f)),
         }
     }
 }
@@ -145,22 +145,10 @@ pub struct SolverSpec {
 }
 
 impl SolverSpec {
-    /// The slots of the callables among the ends.
-    pub fn slots(&self) -> Vec<ErrorSlot> {
-        let mut slots: Vec<ErrorSlot> = [&self.inlet, &self.outlet]
-            .into_iter()
-            .flatten()
-            .filter_map(|b| b.slot.clone())
-            .collect();
-        if let InitialKind::Function(_, slot) = &self.initial {
-            slots.push(slot.clone());
-        }
-        slots
-    }
-
-    /// The builder of the solver with the local Lax-Friedrichs flux (a
-    /// Python initial function takes the GIL when the builder runs it).
-    pub fn builder(&self) -> SolverBuilder<f64, PyModel> {
+    /// The builder of one solver with the local Lax-Friedrichs flux (a
+    /// Python initial function takes the GIL when the builder runs it);
+    /// the slots of its Python callables are added to `slots`.
+    pub fn builder(&self, slots: &mut Vec<ErrorSlot>) -> SolverBuilder<f64, PyModel> {
         let model = self.model.build(self.vessel.clone());
         let mut b = SolverBuilder::new(model).degree(self.degree);
         if let Some(n) = self.elements {
@@ -180,17 +168,19 @@ impl SolverSpec {
         }
         b = b.time_stepper(self.stepper.clone()).scheme(self.scheme);
         if let Some(i) = &self.inlet {
-            b = b.inlet(i.spec.boxed::<PyModel>());
+            b = b.inlet(i.spec.boxed::<PyModel>(slots));
         }
         if let Some(o) = &self.outlet {
-            b = b.outlet(o.spec.boxed::<PyModel>());
+            b = b.outlet(o.spec.boxed::<PyModel>(slots));
         }
         match &self.initial {
             InitialKind::Rest => b,
             InitialKind::RestAt(p) => b.initial_condition(InitialCondition::RestAt(*p)),
             InitialKind::UniformFlow(q) => b.initial_condition(InitialCondition::UniformFlow(*q)),
-            InitialKind::Function(f, slot) => {
-                let (f, slot) = (f.clone(), slot.clone());
+            InitialKind::Function(f) => {
+                let f = f.clone();
+                let slot: ErrorSlot = Default::default();
+                slots.push(slot.clone());
                 b.initial_state(move |z| {
                     Python::attach(|py| {
                         match f.call1(py, (z,)).and_then(|v| v.extract::<(f64, f64)>(py)) {
@@ -209,14 +199,31 @@ impl SolverSpec {
         }
     }
 
+    /// The time settings given (a network refuses them on its vessels:
+    /// its time step and stepper are its own).
+    pub fn time_settings(&self) -> Vec<&'static str> {
+        let mut given = Vec::new();
+        if self.cfl.is_some() {
+            given.push("cfl");
+        }
+        if self.time_step.is_some() {
+            given.push("time_step");
+        }
+        if self.stepper_name != "ssp-rk3" {
+            given.push("time_stepper");
+        }
+        given
+    }
+
     /// Whether the flux is the local Lax-Friedrichs one (networks need it).
     pub fn is_llf(&self) -> bool {
         self.flux == Flux::Llf
     }
 
-    /// Builds the solver.
-    pub fn build_inner(&self) -> Result<Inner, Error> {
-        let b = self.builder();
+    /// Builds one solver; the slots of its Python callables are added to
+    /// `slots`.
+    pub fn build_inner(&self, slots: &mut Vec<ErrorSlot>) -> Result<Inner, Error> {
+        let b = self.builder(slots);
         Ok(match self.flux {
             Flux::Llf => Inner::Llf(b.build()?),
             Flux::Hll => Inner::Hll(b.numerical_flux(Hll).build()?),
@@ -249,6 +256,16 @@ impl SolverSpec {
         outlet: Option<Boundary>,
         initial: Option<Initial>,
     ) -> PyResult<Self> {
+        if elements.is_some() && nodes.is_some() {
+            return Err(configuration(
+                "give either elements (a uniform mesh) or nodes, not both",
+            ));
+        }
+        if cfl.is_some() && time_step.is_some() {
+            return Err(configuration(
+                "give either cfl (a stable step from the wave speeds) or time_step (fixed), not both",
+            ));
+        }
         let flux = match flux {
             "llf" | "local-lax-friedrichs" => Flux::Llf,
             "hll" => Flux::Hll,
@@ -286,6 +303,18 @@ impl SolverSpec {
     #[getter]
     fn model(&self) -> &'static str {
         self.model.name()
+    }
+
+    /// The vessel's length L.
+    #[getter]
+    fn length(&self) -> f64 {
+        bloodflow1d::physics::geometry::Geometry::length(&self.vessel.geometry)
+    }
+
+    /// The polynomial degree.
+    #[getter]
+    fn degree(&self) -> usize {
+        self.degree
     }
 
     fn __repr__(&self) -> String {
@@ -416,8 +445,8 @@ pub struct Solver {
 impl Solver {
     /// Builds from a specification.
     pub fn from_spec(py: Python<'_>, spec: SolverSpec) -> PyResult<Self> {
-        let slots = spec.slots();
-        let inner = py.detach(|| spec.build_inner());
+        let mut slots = Vec::new();
+        let inner = py.detach(|| spec.build_inner(&mut slots));
         let inner = Self::settle(&slots, inner)?;
         Ok(Self {
             inner: Mutex::new(inner),
@@ -428,19 +457,18 @@ impl Solver {
 
     /// Replaces the condition at one end.
     fn replace_end(&self, py: Python<'_>, side: Side, end: Boundary) -> PyResult<()> {
-        let boxed = end.spec.boxed::<PyModel>();
+        let mut new_slots = Vec::new();
+        let boxed = end.spec.boxed::<PyModel>(&mut new_slots);
         self.with(py, move |s| {
             each!(s, s => match side {
                 Side::Left => s.set_inlet(boxed),
                 Side::Right => s.set_outlet(boxed),
             })
         })?;
-        if let Some(slot) = end.slot {
-            self.slots
-                .lock()
-                .map_err(|_| configuration("the solver was poisoned by a panic"))?
-                .push(slot);
-        }
+        self.slots
+            .lock()
+            .map_err(|_| configuration("the solver was poisoned by a panic"))?
+            .extend(new_slots);
         Ok(())
     }
 
@@ -485,7 +513,8 @@ impl Solver {
         Self::from_spec(py, spec)
     }
 
-    /// The specification it was built from.
+    /// The specification it was built from (ends replaced later by
+    /// ``set_inlet`` / ``set_outlet`` are not in it).
     #[getter]
     fn spec(&self) -> SolverSpec {
         self.spec.clone()
@@ -515,10 +544,11 @@ impl Solver {
         self.with(py, |s| Ok(each!(s, s => s.degrees_of_freedom())))
     }
 
-    /// The mesh's nodes.
+    /// The mesh's nodes, a numpy array.
     #[getter]
-    fn nodes(&self, py: Python<'_>) -> PyResult<Vec<f64>> {
-        self.with(py, |s| Ok(each!(s, s => s.mesh().nodes().to_vec())))
+    fn nodes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        let v = self.with(py, |s| Ok(each!(s, s => s.mesh().nodes().to_vec())))?;
+        Ok(numpy::PyArray1::from_vec(py, v))
     }
 
     /// Blood volume in the vessel, the integral of A over [0, L].
@@ -563,18 +593,20 @@ impl Solver {
     }
 
     /// Explicit time marching until the relative change per unit time is
-    /// below ``tolerance`` (or ``max_time`` is reached: an error).
-    #[pyo3(signature = (tolerance = 1e-6, max_time = 20.0, progress = false))]
+    /// below ``tolerance`` (default 1e-8); reaching the time ``max_time``
+    /// (absolute, default 100 time units) first is an error.
+    #[pyo3(signature = (tolerance = None, max_time = None, progress = false))]
     fn run_to_steady<'py>(
         &self,
         py: Python<'py>,
-        tolerance: f64,
-        max_time: f64,
+        tolerance: Option<f64>,
+        max_time: Option<f64>,
         progress: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let d = SteadyCriterion::default();
         let c = SteadyCriterion {
-            tolerance,
-            max_time,
+            tolerance: tolerance.unwrap_or(d.tolerance),
+            max_time: max_time.unwrap_or(d.max_time),
         };
         let mut obs = PyObserver::new(progress, "run_to_steady");
         let r = self.with(py, |s| each!(s, s => s.run_to_steady_with(c, &mut obs)));
@@ -638,10 +670,16 @@ impl Solver {
         Ok(samples_table(py, &s))
     }
 
-    /// Adds a probe at z recording every ``every`` steps; returns its index.
+    /// Adds a probe at z recording every ``every`` steps; returns its index
+    /// (names are unique: ``probes()`` is a dict by name).
     #[pyo3(signature = (name, z, every = 1))]
     fn add_probe(&self, py: Python<'_>, name: String, z: f64, every: usize) -> PyResult<usize> {
-        self.with(py, |s| each!(s, s => s.add_probe(name, z, every)))
+        self.with(py, |s| {
+            each!(s, s => {
+                crate::network::unique_probe(s.probes(), &name)?;
+                s.add_probe(name, z, every)
+            })
+        })
     }
 
     /// Probes named inlet, mid, outlet.
@@ -665,9 +703,11 @@ impl Solver {
         crate::network::probes_dict(py, &series)
     }
 
-    /// The solution's coefficients (DG modes, then auxiliary unknowns).
-    fn state_vector(&self, py: Python<'_>) -> PyResult<Vec<f64>> {
-        self.with(py, |s| Ok(each!(s, s => s.state_vector().to_vec())))
+    /// The solution's coefficients (DG modes, then auxiliary unknowns), a
+    /// numpy array.
+    fn state_vector<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        let v = self.with(py, |s| Ok(each!(s, s => s.state_vector().to_vec())))?;
+        Ok(numpy::PyArray1::from_vec(py, v))
     }
 
     /// Replaces the state (same length as ``state_vector()``).
@@ -675,8 +715,9 @@ impl Solver {
         self.with(py, |s| each!(s, s => s.set_state_vector(&u)))
     }
 
-    /// The value of an end's auxiliary unknown (a Windkessel's capacitor
-    /// pressure: side "inlet" or "outlet", name as the end calls it).
+    /// The value of an end's auxiliary unknown, by side ("inlet" or
+    /// "outlet") and name: a Windkessel's ``"capacitor_pressure"``; None if
+    /// that end has no unknown of the name.
     fn auxiliary(&self, py: Python<'_>, side: &str, name: &str) -> PyResult<Option<f64>> {
         let side = crate::network::side(side)?;
         self.with(py, |s| Ok(each!(s, s => s.auxiliary(side, name))))

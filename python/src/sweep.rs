@@ -1,7 +1,7 @@
 //! Parameter sweeps: many independent steady cases on all cores, the GIL
 //! released for the whole batch.
 
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use bloodflow1d::Error;
 use bloodflow1d::physics::geometry::Geometry as _;
@@ -155,14 +155,23 @@ pub fn sweep_steady(
         sweep = sweep.chunk(c);
     }
     sweep = with_progress(sweep, progress, cases.len())?;
-    let slots: Vec<ErrorSlot> = cases.iter().flat_map(|c| c.slots()).collect();
+    // each case's Python callables report to the case's own slots
+    let slots: Vec<Mutex<Vec<ErrorSlot>>> = cases.iter().map(|_| Mutex::default()).collect();
+    let indexed: Vec<(usize, &SolverSpec)> = cases.iter().enumerate().collect();
     let threads_used = threads.unwrap_or_else(rayon_threads);
     let start = std::time::Instant::now();
     let results = py.detach(|| {
         sweep.steady(
-            &cases,
-            |spec: &SolverSpec| spec.builder().build(),
-            |spec, solver, report| {
+            &indexed,
+            |&(i, spec)| {
+                let mut own = Vec::new();
+                let b = spec.builder(&mut own);
+                if let Ok(mut s) = slots[i].lock() {
+                    s.extend(own);
+                }
+                b.build()
+            },
+            |&(_, spec), solver, report| {
                 let l = spec.vessel.geometry.length();
                 let values = fractions
                     .iter()
@@ -180,9 +189,6 @@ pub fn sweep_steady(
         )
     });
     let wall_s = start.elapsed().as_secs_f64();
-    if let Some(e) = take_callback_error(&slots) {
-        return Err(e);
-    }
     let results = results.py()?;
     let (n, m) = (results.len(), fractions.len());
     let mut columns = [
@@ -208,7 +214,7 @@ pub fn sweep_steady(
                 ok[i] = true;
                 errors.push(None);
             }
-            Err(e) => errors.push(Some(to_py(e).into_value(py).into_any())),
+            Err(e) => errors.push(Some(case_error(py, e, &slots[i]))),
         }
     }
     let grid = |v: Vec<f64>| -> PyResult<Py<PyAny>> {
@@ -231,6 +237,44 @@ pub fn sweep_steady(
         wall_s,
         threads: threads_used,
     })
+}
+
+/// A failed case's exception: that of its Python callable if one raised,
+/// else the crate error's.
+fn case_error(py: Python<'_>, e: Error, slots: &Mutex<Vec<ErrorSlot>>) -> Py<PyAny> {
+    let callback = slots.lock().ok().and_then(|s| take_callback_error(&s));
+    callback
+        .unwrap_or_else(|| to_py(e))
+        .into_value(py)
+        .into_any()
+}
+
+/// One periodic case: built (its callables' slots added to `slots`),
+/// probed and run.
+fn run_periodic_case(
+    case: &PeriodicCase,
+    slots: &mut Vec<ErrorSlot>,
+    fractions: &[f64],
+    criterion: bloodflow1d::prelude::PeriodicCriterion<f64>,
+    waveforms: bool,
+) -> Result<PeriodicRow, Error> {
+    match case {
+        PeriodicCase::Vessel(spec) => {
+            let mut s = spec.builder(slots).build()?;
+            let l = spec.vessel.geometry.length();
+            for (k, f) in fractions.iter().enumerate() {
+                s.add_probe(format!("f{k}"), f * l, 1)?;
+            }
+            let r = s.run_periodic(criterion)?;
+            Ok(periodic_row(s.probes(), &r, waveforms))
+        }
+        PeriodicCase::Network(net) => {
+            let mut s = net.build_rust(slots)?;
+            s.add_standard_probes(1)?;
+            let r = s.run_periodic(criterion)?;
+            Ok(periodic_row(s.probes(), &r, waveforms))
+        }
+    }
 }
 
 /// Fractions of a length must lie in [0, 1].
@@ -436,13 +480,8 @@ pub fn sweep_periodic(
             }
         })
         .collect::<PyResult<Vec<_>>>()?;
-    let slots: Vec<ErrorSlot> = cases
-        .iter()
-        .flat_map(|c| match c {
-            PeriodicCase::Vessel(s) => s.slots(),
-            PeriodicCase::Network(n) => n.slots(),
-        })
-        .collect();
+    let slots: Vec<Mutex<Vec<ErrorSlot>>> = cases.iter().map(|_| Mutex::default()).collect();
+    let indexed: Vec<(usize, &PeriodicCase)> = cases.iter().enumerate().collect();
     let criterion = crate::solver::periodic(tolerance, max_cycles, samples_per_cycle, None);
     let mut sweep = with_progress(Sweep::new().chunk(chunk.max(1)), progress, cases.len())?;
     if let Some(t) = threads {
@@ -450,28 +489,16 @@ pub fn sweep_periodic(
     }
     let start = std::time::Instant::now();
     let results = py.detach(|| {
-        sweep.run(&cases, |case| match case {
-            PeriodicCase::Vessel(spec) => {
-                let mut s = spec.builder().build()?;
-                let l = spec.vessel.geometry.length();
-                for (k, f) in fractions.iter().enumerate() {
-                    s.add_probe(format!("f{k}"), f * l, 1)?;
-                }
-                let r = s.run_periodic(criterion)?;
-                Ok(periodic_row(s.probes(), &r, waveforms))
+        sweep.run(&indexed, |&(i, case)| {
+            let mut own = Vec::new();
+            let r = run_periodic_case(case, &mut own, &fractions, criterion, waveforms);
+            if let Ok(mut s) = slots[i].lock() {
+                s.extend(own);
             }
-            PeriodicCase::Network(net) => {
-                let mut s = net.build_rust()?;
-                s.add_standard_probes(1)?;
-                let r = s.run_periodic(criterion)?;
-                Ok(periodic_row(s.probes(), &r, waveforms))
-            }
+            r
         })
     });
     let wall_s = start.elapsed().as_secs_f64();
-    if let Some(e) = take_callback_error(&slots) {
-        return Err(e);
-    }
     let results = results.py()?;
     let names = results
         .iter()
@@ -520,7 +547,7 @@ pub fn sweep_periodic(
                 curves.push(None);
             }
             Err(e) => {
-                errors.push(Some(to_py(e).into_value(py).into_any()));
+                errors.push(Some(case_error(py, e, &slots[i])));
                 curves.push(None);
             }
         }

@@ -103,3 +103,13 @@ def test_a_callable_that_uses_its_own_solver_raises_instead_of_deadlocking():
     holder["solver"] = solver
     with pytest.raises(bf.ConfigurationError, match="busy"):
         solver.advance_steps(1)
+
+
+def test_probe_names_are_unique():
+    solver = paper_solver(elements=20, degree=1)
+    solver.add_probe("throat", 2.45)
+    with pytest.raises(bf.ConfigurationError, match="throat"):
+        solver.add_probe("throat", 3.0)
+    with pytest.raises(bf.ParameterError) as info:
+        solver.add_probe("outside", 7.0)
+    assert info.value.parameter == "z" and info.value.value == 7.0

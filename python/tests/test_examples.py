@@ -19,11 +19,12 @@ def run(script, *args):
 
 
 def test_python_sweep_equals_the_rust_example(tmp_path, rust_out):
-    keys = run("sweep.py", "--cases", "400", "--out", str(tmp_path))
+    # the same threads, so the same chunks and warm-start chains
+    keys = run("sweep.py", "--cases", "400", "--threads", "2", "--out", str(tmp_path))
     assert keys["cases"] == "400" and keys["failures"] == "0"
     rust = rust_out / "sweep"
     if not (rust / "sweep.csv").exists():
-        run_example("sweep", "--cases", "400", "--out", str(rust))
+        run_example("sweep", "--cases", "400", "--threads", "2", "--out", str(rust))
     with open(tmp_path / "sweep.csv") as f:
         ours = list(csv.DictReader(f))
     with open(rust / "sweep.csv") as f:

@@ -5,6 +5,7 @@ import math
 import time
 
 import numpy as np
+import pytest
 
 import bloodflow1d as bf
 from test_periodic import cca_solver
@@ -37,6 +38,10 @@ def test_callable_inflow_equals_the_series():
 
 
 def test_initial_function_is_projected():
+    # a state linear in z: the P2 projection reproduces it to round-off
+    def state(z):
+        return math.pi * 9e-6 * (1.0 + 0.1 * z), 1e-6 * (1.0 + z)
+
     b = bf.Solver(
         bf.Vessel(
             bf.Geometry.uniform(0.126, 3.0e-3),
@@ -46,9 +51,12 @@ def test_initial_function_is_projected():
         ),
         model="classical",
         elements=8,
-        initial=bf.Initial.function(lambda z: (math.pi * 9e-6, 1e-6)),
+        initial=bf.Initial.function(state),
         inlet=bf.Boundary.flow(1e-6),
         outlet=bf.Boundary.resistance(1e8),
     )
-    c = b.evaluate(0.05)
-    assert abs(c["area"] - math.pi * 9e-6) < 1e-15 and abs(c["flow"] - 1e-6) < 1e-18
+    for z in (0.0, 0.031, 0.05, 0.126):
+        c = b.evaluate(z)
+        area, flow = state(z)
+        assert c["area"] == pytest.approx(area, rel=1e-13)
+        assert c["flow"] == pytest.approx(flow, rel=1e-13)

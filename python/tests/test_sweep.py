@@ -34,6 +34,10 @@ def test_sweep_equals_case_by_case_solves():
         p0 = solver.evaluate(0.0)["pressure"]
         assert result.pressure[i, 0] == pytest.approx(p0, rel=1e-8)
         assert result.flow[i, 2] == pytest.approx(Q, rel=1e-8)
+        for k, f in enumerate([0.0, 0.5, 1.0]):
+            e = solver.evaluate(f * solver.spec.length)
+            assert result.area[i, k] == pytest.approx(e["area"], rel=1e-8)
+            assert result.velocity[i, k] == pytest.approx(e["velocity"], rel=1e-8)
     # with the pressure fixed at the outlet, the inlet pressure grows with the severity
     same = [i for i in range(11) if i % 3 == 0]
     assert np.all(np.diff(result.pressure[same, 0]) > 0)
@@ -68,3 +72,27 @@ def test_to_pandas():
     table = solver.sample(11).to_pandas()
     assert list(table.columns) == ["z", "area", "flow", "velocity", "pressure"]
     assert len(table) == 11
+
+
+def test_a_callable_that_raises_fails_only_its_own_case():
+    def bad(t):
+        raise ZeroDivisionError("case 1's inflow")
+
+    cases = [spec(0.3), spec(0.4), spec(0.5)]
+    cases[1] = bf.SolverSpec(paper_vessel(bf, 0.4), elements=40, degree=1,
+                             initial=bf.Initial.uniform_flow(Q), inlet=bf.Boundary.flow(bad),
+                             outlet=bf.Boundary.pressure(0.0))
+    result = bf.sweep_steady(cases, threads=2, chunk=1)
+    assert result.ok.tolist() == [True, False, True]
+    assert isinstance(result.errors[1], ZeroDivisionError)
+    assert "case 1's inflow" in str(result.errors[1])
+
+
+def test_conflicting_settings_are_refused():
+    with pytest.raises(bf.ConfigurationError, match="elements.*nodes"):
+        bf.SolverSpec(paper_vessel(bf, 0.3), elements=10, nodes=[0.0, 3.0, 6.0])
+    with pytest.raises(bf.ConfigurationError, match="cfl.*time_step"):
+        bf.SolverSpec(paper_vessel(bf, 0.3), cfl=0.4, time_step=1e-5)
+    net = bf.Network()
+    with pytest.raises(bf.ConfigurationError, match="belong to the network"):
+        net.add_vessel("a", bf.SolverSpec(paper_vessel(bf, 0.3), cfl=0.4))

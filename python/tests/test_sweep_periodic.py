@@ -46,6 +46,7 @@ def test_periodic_sweep_of_vessels_equals_single_runs():
         # the RCR's periodic law (within the periodicity tolerance)
         r_total = CCA_R1 + scales[i] * CCA_R2
         assert result.p_mean[i, 2] == pytest.approx(r_total * result.q_mean[i, 2], rel=5e-3)
+    assert np.all(result.p_min <= result.p_mean) and np.all(result.p_mean <= result.p_max)
     # a larger peripheral resistance raises the pressure
     assert np.all(np.diff(result.p_mean[:, 0]) > 0)
 
