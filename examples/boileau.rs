@@ -77,15 +77,6 @@ fn parse() -> Result<Options, String> {
     Ok(o)
 }
 
-/// ∫ y dt / (t_last - t_first) by the trapezoid rule.
-fn time_mean(t: &[f64], y: &[f64]) -> f64 {
-    let mut s = 0.0;
-    for i in 1..t.len() {
-        s += 0.5 * (y[i] + y[i - 1]) * (t[i] - t[i - 1]);
-    }
-    s / (t[t.len() - 1] - t[0])
-}
-
 fn run<M: Model<f64> + 'static>(model: M, o: &Options) -> Result<(), Box<dyn std::error::Error>> {
     let case = o.case;
     let elements = o
@@ -131,9 +122,9 @@ fn run<M: Model<f64> + 'static>(model: M, o: &Options) -> Result<(), Box<dyn std
     println!("elements={elements}");
     println!("cycles={cycles}");
     println!("periodic_change_pa={change:.6e}");
-    let mean_p_out = time_mean(t, &probes[2].pressure);
-    let mean_q_in = time_mean(t, &probes[0].flow);
-    let mean_q_out = time_mean(t, &probes[2].flow);
+    let mean_p_out = probes[2].time_mean(Quantity::Pressure);
+    let mean_q_in = probes[0].time_mean(Quantity::Flow);
+    let mean_q_out = probes[2].time_mean(Quantity::Flow);
     println!("mean_p_out_pa={mean_p_out:.6e}");
     println!("mean_q_in={mean_q_in:.6e}");
     println!("mean_q_out={mean_q_out:.6e}");

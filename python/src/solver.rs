@@ -5,7 +5,7 @@ use std::sync::Mutex;
 
 use bloodflow1d::numerics::flux::{Hll, LocalLaxFriedrichs};
 use bloodflow1d::numerics::newton::{NewtonReport, SteadySolver};
-use bloodflow1d::numerics::time::{ClassicalRk4, ForwardEuler, ShuOsherTableau, SspRk2, SspRk3};
+use bloodflow1d::numerics::time::ShuOsherTableau;
 use bloodflow1d::numerics::well_balanced::Scheme;
 use bloodflow1d::physics::any_model::{AnyModel, ModelKind};
 use bloodflow1d::physics::closure::PowerLawProfile as RsProfile;
@@ -52,20 +52,10 @@ macro_rules! each {
     };
 }
 
-/// The time stepper of a name.
+/// The time stepper of a name (``ssp-rk3``, ``ssp-rk2``, ``rk4``,
+/// ``forward-euler``).
 pub fn tableau(name: &str) -> PyResult<ShuOsherTableau<f64>> {
-    Ok(match name {
-        "ssp-rk3" => SspRk3.into(),
-        "ssp-rk2" => SspRk2.into(),
-        "rk4" => ClassicalRk4.into(),
-        "forward-euler" => ForwardEuler.into(),
-        other => {
-            return Err(configuration(format!(
-                "unknown time stepper `{other}` (expected one of: ssp-rk3, ssp-rk2, rk4, \
-                 forward-euler)"
-            )));
-        }
-    })
+    name.parse().py()
 }
 
 /// The initial state of a run: ``Initial.rest()`` (A = A0, Q = 0; the
@@ -136,7 +126,6 @@ pub struct SolverSpec {
     cfl: Option<f64>,
     time_step: Option<f64>,
     stepper: ShuOsherTableau<f64>,
-    stepper_name: String,
     flux: Flux,
     scheme: Scheme,
     inlet: Option<Boundary>,
@@ -209,7 +198,7 @@ impl SolverSpec {
         if self.time_step.is_some() {
             given.push("time_step");
         }
-        if self.stepper_name != "ssp-rk3" {
+        if self.stepper.name != ShuOsherTableau::<f64>::from(bloodflow1d::prelude::SspRk3).name {
             given.push("time_stepper");
         }
         given
@@ -285,7 +274,6 @@ impl SolverSpec {
             cfl,
             time_step,
             stepper: tableau(time_stepper)?,
-            stepper_name: time_stepper.to_string(),
             flux,
             scheme: scheme.parse().py()?,
             inlet,
@@ -324,7 +312,7 @@ impl SolverSpec {
             self.degree,
             self.elements,
             self.flux,
-            self.stepper_name,
+            self.stepper.name,
             self.scheme.name()
         )
     }

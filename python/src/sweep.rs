@@ -5,6 +5,7 @@ use std::sync::{Arc, Mutex};
 
 use bloodflow1d::Error;
 use bloodflow1d::physics::geometry::Geometry as _;
+use bloodflow1d::solver::Quantity;
 use bloodflow1d::solver::sweep::Sweep;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
@@ -110,6 +111,43 @@ impl SweepResult {
     }
 }
 
+/// Per-case values at m points for four quantities, filled case by case
+/// (NaN where a case failed), as numpy arrays of shape (cases, points).
+struct Grids {
+    n: usize,
+    m: usize,
+    columns: [Vec<f64>; 4],
+}
+
+impl Grids {
+    fn new(n: usize, m: usize) -> Self {
+        Self {
+            n,
+            m,
+            columns: std::array::from_fn(|_| vec![f64::NAN; n * m]),
+        }
+    }
+
+    /// Case i's values, one `[q0, q1, q2, q3]` per point.
+    fn set(&mut self, i: usize, values: &[[f64; 4]]) {
+        for (k, v) in values.iter().enumerate() {
+            for (q, col) in self.columns.iter_mut().enumerate() {
+                col[i * self.m + k] = v[q];
+            }
+        }
+    }
+
+    fn into_arrays(self, py: Python<'_>) -> PyResult<[Py<PyAny>; 4]> {
+        let (n, m) = (self.n, self.m);
+        let [a, b, c, d] = self.columns.map(|v| {
+            PyArray1::from_vec(py, v)
+                .reshape([n, m])
+                .map(|a| a.into_any().unbind())
+        });
+        Ok([a?, b?, c?, d?])
+    }
+}
+
 /// Solves the steady state of every case by Newton's method on a thread
 /// pool (all cores by default) and returns the results in input order;
 /// a failing case is reported in its place and the others go on.
@@ -158,7 +196,7 @@ pub fn sweep_steady(
     // each case's Python callables report to the case's own slots
     let slots: Vec<Mutex<Vec<ErrorSlot>>> = cases.iter().map(|_| Mutex::default()).collect();
     let indexed: Vec<(usize, &SolverSpec)> = cases.iter().enumerate().collect();
-    let threads_used = threads.unwrap_or_else(rayon_threads);
+    let threads_used = sweep.thread_count();
     let start = std::time::Instant::now();
     let results = py.detach(|| {
         sweep.steady(
@@ -190,13 +228,8 @@ pub fn sweep_steady(
     });
     let wall_s = start.elapsed().as_secs_f64();
     let results = results.py()?;
-    let (n, m) = (results.len(), fractions.len());
-    let mut columns = [
-        vec![f64::NAN; n * m],
-        vec![f64::NAN; n * m],
-        vec![f64::NAN; n * m],
-        vec![f64::NAN; n * m],
-    ];
+    let n = results.len();
+    let mut grids = Grids::new(n, fractions.len());
     let mut iterations = vec![0_i64; n];
     let mut residual = vec![f64::NAN; n];
     let mut ok = vec![false; n];
@@ -204,11 +237,7 @@ pub fn sweep_steady(
     for (i, r) in results.into_iter().enumerate() {
         match r {
             Ok(c) => {
-                for (k, v) in c.values.iter().enumerate() {
-                    for (q, col) in columns.iter_mut().enumerate() {
-                        col[i * m + k] = v[q];
-                    }
-                }
+                grids.set(i, &c.values);
                 iterations[i] = c.iterations as i64;
                 residual[i] = c.residual;
                 ok[i] = true;
@@ -217,18 +246,12 @@ pub fn sweep_steady(
             Err(e) => errors.push(Some(case_error(py, e, &slots[i]))),
         }
     }
-    let grid = |v: Vec<f64>| -> PyResult<Py<PyAny>> {
-        Ok(PyArray1::from_vec(py, v)
-            .reshape([n, m])?
-            .into_any()
-            .unbind())
-    };
-    let [p, q, a, u] = columns;
+    let [pressure, flow, area, velocity] = grids.into_arrays(py)?;
     Ok(SweepResult {
-        pressure: grid(p)?,
-        flow: grid(q)?,
-        area: grid(a)?,
-        velocity: grid(u)?,
+        pressure,
+        flow,
+        area,
+        velocity,
         iterations: PyArray1::from_vec(py, iterations).into_any().unbind(),
         residual: PyArray1::from_vec(py, residual).into_any().unbind(),
         ok: PyArray1::from_vec(py, ok).into_any().unbind(),
@@ -318,11 +341,6 @@ fn with_progress(
     })
 }
 
-/// The threads of a default pool (all cores).
-fn rayon_threads() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
-}
-
 /// A case of a periodic sweep: one vessel or a network.
 #[derive(Clone)]
 enum PeriodicCase {
@@ -342,14 +360,6 @@ struct PeriodicRow {
     waveforms: Option<Vec<bloodflow1d::solver::TimeSeries<f64>>>,
 }
 
-/// ∫ y dt / (t_last - t_first) by the trapezoid rule.
-fn time_mean(t: &[f64], y: &[f64]) -> f64 {
-    let s: f64 = (1..t.len())
-        .map(|i| 0.5 * (y[i] + y[i - 1]) * (t[i] - t[i - 1]))
-        .sum();
-    s / (t[t.len() - 1] - t[0])
-}
-
 fn periodic_row(
     probes: &[bloodflow1d::solver::TimeSeries<f64>],
     report: &bloodflow1d::prelude::RunReport<f64>,
@@ -363,8 +373,8 @@ fn periodic_row(
                 [
                     p.pressure.iter().cloned().fold(f64::MIN, f64::max),
                     p.pressure.iter().cloned().fold(f64::MAX, f64::min),
-                    time_mean(&p.t, &p.pressure),
-                    time_mean(&p.t, &p.flow),
+                    p.time_mean(Quantity::Pressure),
+                    p.time_mean(Quantity::Flow),
                 ]
             })
             .collect(),
@@ -504,13 +514,8 @@ pub fn sweep_periodic(
         .iter()
         .find_map(|r| r.as_ref().ok().map(|r| r.names.clone()))
         .unwrap_or_default();
-    let (n, m) = (results.len(), names.len());
-    let mut stats = [
-        vec![f64::NAN; n * m],
-        vec![f64::NAN; n * m],
-        vec![f64::NAN; n * m],
-        vec![f64::NAN; n * m],
-    ];
+    let n = results.len();
+    let mut grids = Grids::new(n, names.len());
     let mut cycles = vec![0_i64; n];
     let mut change = vec![f64::NAN; n];
     let mut case_wall = vec![f64::NAN; n];
@@ -520,11 +525,7 @@ pub fn sweep_periodic(
     for (i, r) in results.into_iter().enumerate() {
         match r {
             Ok(row) if row.names == names => {
-                for (k, v) in row.stats.iter().enumerate() {
-                    for (q, col) in stats.iter_mut().enumerate() {
-                        col[i * m + k] = v[q];
-                    }
-                }
+                grids.set(i, &row.stats);
                 cycles[i] = row.cycles as i64;
                 change[i] = row.change;
                 case_wall[i] = row.wall;
@@ -552,19 +553,13 @@ pub fn sweep_periodic(
             }
         }
     }
-    let grid = |v: Vec<f64>| -> PyResult<Py<PyAny>> {
-        Ok(PyArray1::from_vec(py, v)
-            .reshape([n, m])?
-            .into_any()
-            .unbind())
-    };
-    let [p_max, p_min, p_mean, q_mean] = stats;
+    let [p_max, p_min, p_mean, q_mean] = grids.into_arrays(py)?;
     Ok(PeriodicSweepResult {
         probe_names: names,
-        p_max: grid(p_max)?,
-        p_min: grid(p_min)?,
-        p_mean: grid(p_mean)?,
-        q_mean: grid(q_mean)?,
+        p_max,
+        p_min,
+        p_mean,
+        q_mean,
         cycles: PyArray1::from_vec(py, cycles).into_any().unbind(),
         periodic_change: PyArray1::from_vec(py, change).into_any().unbind(),
         case_wall_s: PyArray1::from_vec(py, case_wall).into_any().unbind(),

@@ -269,6 +269,41 @@ impl<T: Real> From<ClassicalRk4> for ShuOsherTableau<T> {
     }
 }
 
+impl<T: Real> ShuOsherTableau<T> {
+    /// The shipped schemes, in the order of their names' list.
+    pub fn shipped() -> [Self; 4] {
+        [
+            SspRk3.into(),
+            SspRk2.into(),
+            ClassicalRk4.into(),
+            ForwardEuler.into(),
+        ]
+    }
+}
+
+/// A shipped scheme by its name (`ssp-rk3`, `ssp-rk2`, `rk4`,
+/// `forward-euler`), for a choice made at run time.
+///
+/// ```
+/// use bloodflow1d::numerics::time::ShuOsherTableau;
+/// let t: ShuOsherTableau<f64> = "ssp-rk2".parse().unwrap();
+/// assert_eq!((t.name, t.stages()), ("ssp-rk2", 2));
+/// assert!("rk45".parse::<ShuOsherTableau<f64>>().is_err());
+/// ```
+impl<T: Real> core::str::FromStr for ShuOsherTableau<T> {
+    type Err = crate::Error;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let all = Self::shipped();
+        let names: Vec<&str> = all.iter().map(|t| t.name).collect();
+        all.into_iter().find(|t| t.name == s).ok_or_else(|| {
+            crate::Error::Configuration(format!(
+                "unknown time stepper `{s}` (expected one of: {})",
+                names.join(", ")
+            ))
+        })
+    }
+}
+
 /// An explicit Runge–Kutta integrator with preallocated stage storage:
 /// [`RungeKutta::step`] does not allocate.
 #[derive(Debug, Clone)]

@@ -84,6 +84,21 @@ impl<T: Real> TimeSeries<T> {
         }
     }
 
+    /// The time mean of one quantity over the recorded span,
+    /// ∫ y dt / (t_last - t_first) by the trapezoid rule (NaN with fewer
+    /// than two records).
+    pub fn time_mean(&self, q: Quantity) -> T {
+        let (t, y) = (&self.t, self.values(q));
+        if t.len() < 2 {
+            return T::nan();
+        }
+        let mut s = T::zero();
+        for i in 1..t.len() {
+            s += T::of(0.5) * (y[i] + y[i - 1]) * (t[i] - t[i - 1]);
+        }
+        s / (t[t.len() - 1] - t[0])
+    }
+
     /// Writes the series as CSV with header `t,p,Q,A,U`.
     pub fn write_csv(&self, path: impl AsRef<std::path::Path>) -> Result<(), Error> {
         crate::io::csv::write_columns(
@@ -97,5 +112,34 @@ impl<T: Real> TimeSeries<T> {
                 &self.velocity,
             ],
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solver::Sample;
+
+    #[test]
+    fn time_mean_is_exact_for_a_linear_record_on_uneven_steps() {
+        let mut s = TimeSeries::new(Probe {
+            name: "p".into(),
+            z: 0.0_f64,
+            every: 1,
+        });
+        assert!(s.time_mean(Quantity::Pressure).is_nan());
+        // p = 2 + 3 t sampled at uneven times: mean over [1, 5] is 2 + 3 * 3
+        for t in [1.0, 1.5, 4.0, 5.0] {
+            let sample = Sample {
+                z: 0.0,
+                area: 1.0,
+                flow: 0.0,
+                velocity: 0.0,
+                pressure: 2.0 + 3.0 * t,
+            };
+            s.push(t, &sample);
+        }
+        assert!((s.time_mean(Quantity::Pressure) - 11.0).abs() < 1e-14);
+        assert_eq!(s.time_mean(Quantity::Area), 1.0);
     }
 }

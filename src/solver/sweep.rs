@@ -124,6 +124,11 @@ impl Sweep {
         self
     }
 
+    /// The threads the sweep runs on: those set, or the default pool's
+    /// (all cores, or `RAYON_NUM_THREADS`).
+    pub fn thread_count(&self) -> usize {
+        self.threads.unwrap_or_else(rayon::current_num_threads)
+    }
     /// Consecutive cases a worker takes at once (at least 1): a warm start
     /// and a kept pattern carry over within a chunk, and smaller chunks
     /// balance the load better.
