@@ -26,6 +26,8 @@ struct Options {
     model: String,
     degree: usize,
     elements: Option<usize>,
+    measure: PeriodicMeasure,
+    tolerance_mmhg: f64,
     out: PathBuf,
 }
 
@@ -36,6 +38,10 @@ flags:
   --model classical|extended    the model (default classical; identical on these uniform vessels)
   --degree K                    polynomial degree (default 2)
   --elements N                  elements (default: pulse 800, cca 24, uta 24)
+  --periodic distance|change    cca/uta: what the tolerance bounds, the estimated distance
+                                from the periodic state (default) or the RMS pressure change
+                                between the last two cycles
+  --tolerance MMHG              cca/uta: the periodic tolerance (default 1)
   --out DIR                     output directory (default out/boileau)
   --help                        this text";
 
@@ -45,6 +51,8 @@ fn parse() -> Result<Options, String> {
         model: "classical".into(),
         degree: 2,
         elements: None,
+        measure: PeriodicMeasure::Distance,
+        tolerance_mmhg: 1.0,
         out: PathBuf::from("out/boileau"),
     };
     let mut args = std::env::args().skip(1);
@@ -65,6 +73,10 @@ fn parse() -> Result<Options, String> {
             "--degree" => o.degree = value()?.parse().map_err(|e| format!("--degree: {e}"))?,
             "--elements" => {
                 o.elements = Some(value()?.parse().map_err(|e| format!("--elements: {e}"))?)
+            }
+            "--periodic" => o.measure = value()?.parse().map_err(|e| format!("--periodic: {e}"))?,
+            "--tolerance" => {
+                o.tolerance_mmhg = value()?.parse().map_err(|e| format!("--tolerance: {e}"))?
             }
             "--out" => o.out = PathBuf::from(value()?),
             "--help" | "-h" => {
@@ -87,14 +99,18 @@ fn run<M: Model<f64> + 'static>(model: M, o: &Options) -> Result<(), Box<dyn std
     let label = format!("boileau {}", case.name);
     let mut progress = ProgressPrinter::new(label, Duration::from_secs(5));
     let start = Instant::now();
-    let (cycles, change) = if case.name == "pulse" {
+    let report = if case.name == "pulse" {
         // long enough for the pulse to leave the tube
         let t_end = case.length / case.wave_speed() + 0.2;
         solver.advance_to_with(t_end, &mut progress)?;
-        (0, f64::NAN)
+        None
     } else {
-        let r = solver.run_periodic_with(PeriodicCriterion::default(), &mut progress)?;
-        (r.cycles.unwrap_or(0), r.periodic_change.unwrap_or(f64::NAN))
+        let criterion = PeriodicCriterion {
+            measure: o.measure,
+            tolerance: o.tolerance_mmhg * bloodflow1d::solver::report::MMHG_PA,
+            ..PeriodicCriterion::default()
+        };
+        Some(solver.run_periodic_with(criterion, &mut progress)?)
     };
     let wall = start.elapsed().as_secs_f64();
     let probes = solver.probes();
@@ -120,8 +136,17 @@ fn run<M: Model<f64> + 'static>(model: M, o: &Options) -> Result<(), Box<dyn std
     println!("case={}", case.name);
     println!("degree={}", o.degree);
     println!("elements={elements}");
-    println!("cycles={cycles}");
-    println!("periodic_change_pa={change:.6e}");
+    if let Some(r) = report {
+        println!("cycles={}", r.cycles.unwrap_or(0));
+        println!(
+            "periodic_change_pa={:.6e}",
+            r.periodic_change.unwrap_or(f64::NAN)
+        );
+        println!("periodic_measure={}", o.measure.name());
+        if let Some(d) = r.periodic_distance {
+            println!("periodic_distance_pa={d:.6e}");
+        }
+    }
     let mean_p_out = probes[2].time_mean(Quantity::Pressure);
     let mean_q_in = probes[0].time_mean(Quantity::Flow);
     let mean_q_out = probes[2].time_mean(Quantity::Flow);

@@ -34,9 +34,11 @@ flags:
   --element-length H           longest element in metres (default 0.02)
   --cfl C                      CFL number of the time step, in (0, 1] (default 0.5)
   --cycles-max N               cycle limit (default: the file's `cycles`)
-  --tolerance MMHG             periodicity tolerance, RMS pressure change between cycles
-                               at every vessel's inlet, middle and outlet (default: the
-                               file's `convergence_tolerance`)
+  --tolerance MMHG             periodicity tolerance at every vessel's inlet, middle and
+                               outlet (default: the file's `convergence_tolerance`)
+  --periodic distance|change   what the tolerance bounds: the estimated distance from the
+                               periodic state (default) or the RMS pressure change between
+                               the last two cycles (openBF's test)
   --from-steady                start from the steady state at the mean inflow
                                (Windkessel capacitors charged) instead of at rest
   --multirate LEVELS           multirate time stepping with up to LEVELS rates (1, 1/2, 1/4, ...);
@@ -54,6 +56,7 @@ struct Options {
     network: OpenBfOptions,
     cycles_max: Option<usize>,
     tolerance: Option<f64>,
+    measure: PeriodicMeasure,
     from_steady: bool,
     multirate: Option<usize>,
     strictness: Strictness,
@@ -67,6 +70,7 @@ fn parse() -> Result<Options, String> {
         network: OpenBfOptions::default(),
         cycles_max: None,
         tolerance: None,
+        measure: PeriodicMeasure::Distance,
         from_steady: false,
         multirate: None,
         strictness: Strictness::Strict,
@@ -96,6 +100,7 @@ fn parse() -> Result<Options, String> {
             "--tolerance" => {
                 o.tolerance = Some(value()?.parse().map_err(|e| format!("--tolerance: {e}"))?)
             }
+            "--periodic" => o.measure = value()?.parse().map_err(|e| format!("--periodic: {e}"))?,
             "--from-steady" => o.from_steady = true,
             "--multirate" => {
                 o.multirate = Some(value()?.parse().map_err(|e| format!("--multirate: {e}"))?)
@@ -165,6 +170,7 @@ fn run(o: &Options) -> Result<(), Box<dyn std::error::Error>> {
     let criterion = PeriodicCriterion {
         tolerance: o.tolerance.unwrap_or(model.solver.convergence_tolerance) * MMHG_PA,
         max_cycles: o.cycles_max.unwrap_or(model.solver.cycles).max(2),
+        measure: o.measure,
         ..PeriodicCriterion::default()
     };
     let mut progress = ProgressPrinter::new(model.project_name.clone(), Duration::from_secs(5));
@@ -231,6 +237,10 @@ fn run(o: &Options) -> Result<(), Box<dyn std::error::Error>> {
         "periodic_change_pa={:.6e}",
         report.periodic_change.unwrap_or(f64::NAN)
     );
+    println!("periodic_measure={}", o.measure.name());
+    if let Some(d) = report.periodic_distance {
+        println!("periodic_distance_pa={d:.6e}");
+    }
     println!("steps={}", net.steps());
     println!(
         "global_step_work_ratio={:.3}",

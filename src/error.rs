@@ -269,14 +269,23 @@ pub enum Error {
     },
     /// A periodic run did not settle within its cycle limit.
     #[error(
-        "periodic state not reached after {cycles} cycles: RMS pressure change between the \
-         last two cycles {change:e} > tolerance {tolerance:e}"
+        "periodic state not reached after {cycles} cycles by its {measure}: RMS pressure change \
+         between the last two cycles {change:e}, estimated distance from the periodic state \
+         {distance:e}, tolerance {tolerance:e} (more cycles may reach it: a Windkessel with a \
+         large R2 C charges over many periods)"
     )]
     PeriodicStateNotReached {
         /// Cycles run.
         cycles: usize,
+        /// The measure compared with the tolerance
+        /// ([`PeriodicMeasure::name`](crate::solver::PeriodicMeasure::name)).
+        measure: &'static str,
         /// The last cycle-to-cycle change (largest over the probes).
         change: f64,
+        /// The estimated distance from the periodic state (largest over the
+        /// probes; infinite before the third cycle or while the change does
+        /// not shrink).
+        distance: f64,
         /// Requested tolerance.
         tolerance: f64,
     },

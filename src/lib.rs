@@ -54,7 +54,7 @@ pub mod prelude {
     pub use crate::physics::vessel::Vessel;
     pub use crate::physics::wall::{SegmentedWall, SqrtAreaWall, WallLaw};
     pub use crate::solver::{
-        InitialCondition, Observer, PeriodicCriterion, Progress, ProgressPrinter, Quantity,
-        RunReport, Sample, Solver, SolverBuilder, SteadyCriterion, StopReason,
+        InitialCondition, Observer, PeriodicCriterion, PeriodicMeasure, Progress, ProgressPrinter,
+        Quantity, RunReport, Sample, Solver, SolverBuilder, SteadyCriterion, StopReason,
     };
 }

@@ -105,7 +105,7 @@ fn check_windkessel_case(case: Case) {
         report.cycles.unwrap(),
         report.periodic_change.unwrap()
     );
-    assert!(report.periodic_change.unwrap() <= 133.322);
+    assert!(report.periodic_distance.unwrap() < 133.322);
     assert!((mean_p_out / expected - 1.0).abs() < 5e-3);
     assert!((mean_q_out / mean_q_in - 1.0).abs() < 1e-3);
     assert!((mean_q_in / q_mean - 1.0).abs() < 1e-3);

@@ -198,9 +198,10 @@ fn aortic_bifurcation_conserves_mass_at_every_step_and_reaches_the_periodic_stat
 
     let report = s.run_periodic(PeriodicCriterion::default()).unwrap();
     eprintln!(
-        "periodic after {:?} cycles (change {:?} Pa), {} steps, {:?}",
-        report.cycles, report.periodic_change, report.steps, report.wall
+        "periodic after {:?} cycles (change {:?} Pa, estimated distance {:?} Pa), {} steps, {:?}",
+        report.cycles, report.periodic_change, report.periodic_distance, report.steps, report.wall
     );
+    assert!(report.periodic_distance.unwrap() < 133.322);
     // mean pressure at each outlet over the last cycle = Q_mean,i (R1 + R2)
     let (r1, r2, _) = IBIF_WINDKESSEL;
     for name in ["d1/outlet", "d2/outlet"] {
@@ -221,6 +222,91 @@ fn aortic_bifurcation_conserves_mass_at_every_step_and_reaches_the_periodic_stat
         );
         assert!((p_mean / expected - 1.0).abs() < 5e-3);
     }
+}
+
+/// The largest RMS difference over the probes between the last cycles of
+/// two runs, the second interpolated linearly at the first's phases (the
+/// runs' time steps differ).
+fn last_cycle_distance(
+    a: &NetworkSolver<f64, Tapered>,
+    b: &NetworkSolver<f64, Tapered>,
+    period: f64,
+) -> f64 {
+    let phase = |t: f64| t.rem_euclid(period);
+    a.probes()
+        .iter()
+        .zip(b.probes())
+        .map(|(pa, pb)| {
+            let mut reference: Vec<(f64, f64)> =
+                pb.t.iter()
+                    .map(|&t| phase(t))
+                    .zip(pb.pressure.iter().copied())
+                    .collect();
+            reference.sort_by(|x, y| x.0.total_cmp(&y.0));
+            let at = |x: f64| {
+                let k = reference.partition_point(|r| r.0 < x);
+                let (lo, hi) = match k {
+                    0 => (reference[reference.len() - 1], reference[0]),
+                    k if k == reference.len() => (reference[k - 1], reference[0]),
+                    k => (reference[k - 1], reference[k]),
+                };
+                let span = (hi.0 - lo.0).rem_euclid(period);
+                if span == 0.0 {
+                    return lo.1;
+                }
+                let w = (x - lo.0).rem_euclid(period) / span;
+                lo.1 + w * (hi.1 - lo.1)
+            };
+            let sum: f64 =
+                pa.t.iter()
+                    .zip(&pa.pressure)
+                    .map(|(&t, &p)| (p - at(phase(t))).powi(2))
+                    .sum();
+            (sum / pa.t.len() as f64).sqrt()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The aortic bifurcation's outlets charge over several cycles (R2 C = 1.14
+/// s, about the period): the change between two cycles understates how far
+/// the state still is from its periodic one, the estimated distance does not.
+/// Truth: the same network run until the estimate is 1e-4 mmHg.
+#[test]
+fn the_estimated_distance_stops_within_its_tolerance_of_the_periodic_state() {
+    let run = |measure, tolerance| {
+        let (mut s, inflow) = ibif(6, 2);
+        let criterion = PeriodicCriterion {
+            measure,
+            tolerance,
+            max_cycles: 100,
+            ..PeriodicCriterion::default()
+        };
+        let report = s.run_periodic(criterion).unwrap();
+        (s, report, inflow.period())
+    };
+    let tolerance = 133.322;
+    let (truth, _, period) = run(PeriodicMeasure::Distance, 1e-4 * tolerance);
+    let (by_change, change_report, _) = run(PeriodicMeasure::Change, tolerance);
+    let (by_distance, report, _) = run(PeriodicMeasure::Distance, tolerance);
+    let left_by_change = last_cycle_distance(&by_change, &truth, period);
+    let left = last_cycle_distance(&by_distance, &truth, period);
+    let estimate = report.periodic_distance.unwrap();
+    eprintln!(
+        "change criterion: {} cycles, change {:.2} Pa, left {left_by_change:.2} Pa; distance \
+         criterion: {} cycles, estimate {estimate:.2} Pa, left {left:.2} Pa",
+        change_report.cycles.unwrap(),
+        change_report.periodic_change.unwrap(),
+        report.cycles.unwrap()
+    );
+    assert!(left < tolerance, "left {left} Pa");
+    assert!(
+        (estimate / left - 1.0).abs() < 0.1,
+        "estimate {estimate} vs {left}"
+    );
+    assert!(
+        left_by_change > tolerance,
+        "the change criterion left {left_by_change} Pa"
+    );
 }
 
 type Mixed = AnyModel<

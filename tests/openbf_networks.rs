@@ -42,19 +42,20 @@ fn run_to_periodic(
     let balance = (total_volume(&net) - v0 - (boundary_inflow(&net) - in0)).abs() / v0;
     eprintln!(
         "{file}: {} vessels, {} DOFs, Newton {} iterations, periodic after {:?} cycles \
-         (change {:.1} Pa), {} steps, {:.1} s; junctions ≤ {} iterations, mass {:e}; volume \
-         balance {balance:e}",
+         (change {:.1} Pa, estimated distance {:.1} Pa), {} steps, {:.1} s; junctions ≤ {} \
+         iterations, mass {:e}; volume balance {balance:e}",
         net.vessel_count(),
         net.degrees_of_freedom(),
         newton.iterations,
         report.cycles,
         report.periodic_change.unwrap(),
+        report.periodic_distance.unwrap(),
         report.steps,
         report.wall.as_secs_f64(),
         junctions.iterations,
         junctions.mass_residual
     );
-    assert!(report.periodic_change.unwrap() < criterion.tolerance);
+    assert!(report.periodic_distance.unwrap() < criterion.tolerance);
     assert!(junctions.mass_residual <= 1e-14 && junctions.pressure_residual <= 1e-12);
     assert!(balance <= 1e-10, "volume balance {balance:e}");
     net

@@ -1,7 +1,7 @@
 """Type stubs of the native module (the Rust core); see the package docstring."""
 
 from os import PathLike
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union, final
+from typing import Any, Callable, Dict, List, Literal, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -295,7 +295,7 @@ class RadialField:
     def write_csv(self, path: Union[str, PathLike[str]]) -> None: ...
     def write_vtk(self, path: Union[str, PathLike[str]]) -> None: ...
 
-_RunReport = Dict[str, Any]  # t, steps, wall_s, stop, residual, cycles, periodic_change
+_RunReport = Dict[str, Any]  # t, steps, wall_s, stop, residual, cycles, periodic_change, periodic_distance
 _NewtonReport = Dict[str, Any]  # iterations, residual, target, tolerance, floor, history, wall_s
 _SampleDict = Dict[str, float]  # z, area, flow, velocity, pressure
 
@@ -386,6 +386,7 @@ class Solver:
         samples_per_cycle: Optional[int] = None,
         period: Optional[float] = None,
         progress: bool = False,
+        measure: Literal["change", "distance"] = "distance",
     ) -> _RunReport: ...
     def set_inlet(self, inlet: Boundary) -> None: ...
     def set_outlet(self, outlet: Boundary) -> None: ...
@@ -465,6 +466,7 @@ class NetworkSolver:
         samples_per_cycle: Optional[int] = None,
         period: Optional[float] = None,
         progress: bool = False,
+        measure: Literal["change", "distance"] = "distance",
     ) -> _RunReport: ...
     def evaluate(self, vessel: _VesselRef, z: float) -> _SampleDict: ...
     def sample(self, vessel: _VesselRef, n: int = 101) -> Table: ...
@@ -520,6 +522,7 @@ class PeriodicSweepResult:
     q_mean: _Array
     cycles: npt.NDArray[np.int64]
     periodic_change: _Array
+    periodic_distance: _Array
     case_wall_s: _Array
     ok: npt.NDArray[np.bool_]
     errors: List[Optional[BloodflowError]]
@@ -536,6 +539,7 @@ def sweep_periodic(
     tolerance: Optional[float] = None,
     max_cycles: Optional[int] = None,
     samples_per_cycle: Optional[int] = None,
+    measure: Literal["change", "distance"] = "distance",
     waveforms: bool = False,
     threads: Optional[int] = None,
     chunk: int = 1,

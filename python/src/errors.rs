@@ -165,12 +165,14 @@ fn describe(e: &Error) -> (Class, &'static str, Fields) {
         ),
         Error::PeriodicStateNotReached {
             cycles,
+            measure,
             change,
+            distance,
             tolerance,
         } => (
             class!(NotConvergedError),
             "PeriodicStateNotReached",
-            fields!(cycles, change, tolerance),
+            fields!(cycles, measure, change, distance, tolerance),
         ),
         Error::InvalidInput { path, line, reason } => (
             class!(InvalidInputError),

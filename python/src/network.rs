@@ -451,7 +451,8 @@ impl NetworkSolver {
     /// Cardiac cycles to the periodic state (see ``Solver.run_periodic``);
     /// without probes, every vessel's inlet, middle and outlet are probed.
     #[pyo3(signature = (tolerance = None, max_cycles = None, samples_per_cycle = None,
-        period = None, progress = false))]
+        period = None, progress = false, measure = "distance"))]
+    #[allow(clippy::too_many_arguments)]
     fn run_periodic<'py>(
         &self,
         py: Python<'py>,
@@ -460,8 +461,9 @@ impl NetworkSolver {
         samples_per_cycle: Option<usize>,
         period: Option<f64>,
         progress: bool,
+        measure: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let c = periodic(tolerance, max_cycles, samples_per_cycle, period);
+        let c = periodic(tolerance, max_cycles, samples_per_cycle, period, measure)?;
         let mut obs = PyObserver::new(progress, "network run_periodic");
         let r = self.with(py, |s| each_net!(s, s => s.run_periodic_with(c, &mut obs)));
         run_report(py, &obs.result(r)?)

@@ -319,7 +319,7 @@ impl SolverSpec {
 }
 
 /// A run's report as a dict: t, steps, wall_s, stop, and (where they apply)
-/// residual, cycles, periodic_change.
+/// residual, cycles, periodic_change, periodic_distance.
 pub fn run_report<'py>(py: Python<'py>, r: &RunReport<f64>) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("t", r.t)?;
@@ -335,6 +335,7 @@ pub fn run_report<'py>(py: Python<'py>, r: &RunReport<f64>) -> PyResult<Bound<'p
     d.set_item("residual", r.residual)?;
     d.set_item("cycles", r.cycles)?;
     d.set_item("periodic_change", r.periodic_change)?;
+    d.set_item("periodic_distance", r.periodic_distance)?;
     Ok(d)
 }
 
@@ -395,14 +396,19 @@ pub fn newton(
 }
 
 /// The periodic criterion from the Python arguments (the Rust defaults where
-/// absent: the inlet's period, 1 mmHg in Pa, 30 cycles, 100 samples).
+/// absent: the inlet's period, 1 mmHg in Pa, 30 cycles, 100 samples);
+/// `measure` is `distance` (the default) or `change`.
 pub fn periodic(
     tolerance: Option<f64>,
     max_cycles: Option<usize>,
     samples_per_cycle: Option<usize>,
     period: Option<f64>,
-) -> PeriodicCriterion<f64> {
-    let mut c = PeriodicCriterion::default();
+    measure: &str,
+) -> PyResult<PeriodicCriterion<f64>> {
+    let mut c = PeriodicCriterion {
+        measure: measure.parse().py()?,
+        ..PeriodicCriterion::default()
+    };
     if let Some(t) = tolerance {
         c.tolerance = t;
     }
@@ -413,7 +419,7 @@ pub fn periodic(
         c.samples_per_cycle = s;
     }
     c.period = period;
-    c
+    Ok(c)
 }
 
 /// A vessel's solver: runs (transient, steady, periodic), samples, probes
@@ -601,12 +607,19 @@ impl Solver {
         run_report(py, &obs.result(r)?)
     }
 
-    /// Cardiac cycles until the RMS pressure change between cycles is below
-    /// ``tolerance`` at every probe (default 1 mmHg in Pa, 133.322: give it
-    /// in your units). Without probes, the inlet, middle and outlet are
-    /// probed; after the run the probes hold the last cycle.
+    /// Cardiac cycles until the ``measure`` is below ``tolerance`` at every
+    /// probe (default 1 mmHg in Pa, 133.322: give it in your units).
+    /// ``measure="distance"`` (the default) bounds the distance from the
+    /// periodic state estimated from the last two RMS pressure changes
+    /// between cycles (at least three cycles; it does not stop a slowly
+    /// charging Windkessel short); ``"change"`` the last change itself
+    /// (openBF's test). The
+    /// report has ``periodic_change`` and, from the third cycle,
+    /// ``periodic_distance``. Without probes, the inlet, middle and outlet
+    /// are probed; after the run the probes hold the last cycle.
     #[pyo3(signature = (tolerance = None, max_cycles = None, samples_per_cycle = None,
-        period = None, progress = false))]
+        period = None, progress = false, measure = "distance"))]
+    #[allow(clippy::too_many_arguments)]
     fn run_periodic<'py>(
         &self,
         py: Python<'py>,
@@ -615,8 +628,9 @@ impl Solver {
         samples_per_cycle: Option<usize>,
         period: Option<f64>,
         progress: bool,
+        measure: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let c = periodic(tolerance, max_cycles, samples_per_cycle, period);
+        let c = periodic(tolerance, max_cycles, samples_per_cycle, period, measure)?;
         let mut obs = PyObserver::new(progress, "run_periodic");
         let r = self.with(py, |s| each!(s, s => s.run_periodic_with(c, &mut obs)));
         run_report(py, &obs.result(r)?)

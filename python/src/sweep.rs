@@ -356,6 +356,7 @@ struct PeriodicRow {
     stats: Vec<[f64; 4]>,
     cycles: usize,
     change: f64,
+    distance: f64,
     wall: f64,
     waveforms: Option<Vec<bloodflow1d::solver::TimeSeries<f64>>>,
 }
@@ -380,6 +381,7 @@ fn periodic_row(
             .collect(),
         cycles: report.cycles.unwrap_or(0),
         change: report.periodic_change.unwrap_or(f64::NAN),
+        distance: report.periodic_distance.unwrap_or(f64::NAN),
         wall: report.wall.as_secs_f64(),
         waveforms: waveforms.then(|| probes.to_vec()),
     }
@@ -391,7 +393,8 @@ fn periodic_row(
 /// sweep should have the same); ``p_max``, ``p_min``, ``p_mean``,
 /// ``q_mean``: the last cycle's systolic, diastolic and time-mean
 /// pressure and time-mean flow, arrays of shape (cases, probes), NaN for a
-/// failed case; ``cycles``, ``periodic_change``, ``case_wall_s`` per case;
+/// failed case; ``cycles``, ``periodic_change``, ``periodic_distance``
+/// (NaN before a third cycle), ``case_wall_s`` per case;
 /// ``ok``, ``errors``, ``wall_s`` as for ``SweepResult``; ``waveforms``:
 /// per case a dict probe name -> Table of the last cycle (with
 /// ``waveforms=True``; None otherwise).
@@ -411,6 +414,8 @@ pub struct PeriodicSweepResult {
     cycles: Py<PyAny>,
     #[pyo3(get)]
     periodic_change: Py<PyAny>,
+    #[pyo3(get)]
+    periodic_distance: Py<PyAny>,
     #[pyo3(get)]
     case_wall_s: Py<PyAny>,
     #[pyo3(get)]
@@ -453,12 +458,14 @@ impl PeriodicSweepResult {
 /// A vessel is probed at ``fractions`` of its length (default inlet,
 /// middle, outlet; probes named ``f0``, ``f1``, ...); a network at every
 /// vessel's inlet, middle and outlet (``<vessel>/inlet`` ...).
-/// ``tolerance`` etc. as ``Solver.run_periodic`` (default 1 mmHg in Pa).
+/// ``tolerance``, ``measure`` etc. as ``Solver.run_periodic`` (default 1
+/// mmHg in Pa from the periodic state, by the estimated distance).
 /// ``chunk`` defaults to 1 case per task (periodic runs gain nothing from
 /// a neighbour).
 #[pyfunction]
 #[pyo3(signature = (cases, *, fractions = None, tolerance = None, max_cycles = None,
-    samples_per_cycle = None, waveforms = false, threads = None, chunk = 1, progress = None))]
+    samples_per_cycle = None, measure = "distance", waveforms = false, threads = None, chunk = 1,
+    progress = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_periodic(
     py: Python<'_>,
@@ -467,6 +474,7 @@ pub fn sweep_periodic(
     tolerance: Option<f64>,
     max_cycles: Option<usize>,
     samples_per_cycle: Option<usize>,
+    measure: &str,
     waveforms: bool,
     threads: Option<usize>,
     chunk: usize,
@@ -492,7 +500,8 @@ pub fn sweep_periodic(
         .collect::<PyResult<Vec<_>>>()?;
     let slots: Vec<Mutex<Vec<ErrorSlot>>> = cases.iter().map(|_| Mutex::default()).collect();
     let indexed: Vec<(usize, &PeriodicCase)> = cases.iter().enumerate().collect();
-    let criterion = crate::solver::periodic(tolerance, max_cycles, samples_per_cycle, None);
+    let criterion =
+        crate::solver::periodic(tolerance, max_cycles, samples_per_cycle, None, measure)?;
     let mut sweep = with_progress(Sweep::new().chunk(chunk.max(1)), progress, cases.len())?;
     if let Some(t) = threads {
         sweep = sweep.threads(t);
@@ -518,6 +527,7 @@ pub fn sweep_periodic(
     let mut grids = Grids::new(n, names.len());
     let mut cycles = vec![0_i64; n];
     let mut change = vec![f64::NAN; n];
+    let mut distance = vec![f64::NAN; n];
     let mut case_wall = vec![f64::NAN; n];
     let mut ok = vec![false; n];
     let mut errors = Vec::with_capacity(n);
@@ -528,6 +538,7 @@ pub fn sweep_periodic(
                 grids.set(i, &row.stats);
                 cycles[i] = row.cycles as i64;
                 change[i] = row.change;
+                distance[i] = row.distance;
                 case_wall[i] = row.wall;
                 ok[i] = true;
                 errors.push(None);
@@ -562,6 +573,7 @@ pub fn sweep_periodic(
         q_mean,
         cycles: PyArray1::from_vec(py, cycles).into_any().unbind(),
         periodic_change: PyArray1::from_vec(py, change).into_any().unbind(),
+        periodic_distance: PyArray1::from_vec(py, distance).into_any().unbind(),
         case_wall_s: PyArray1::from_vec(py, case_wall).into_any().unbind(),
         ok: PyArray1::from_vec(py, ok).into_any().unbind(),
         errors,

@@ -25,10 +25,8 @@ def slow_cca(inflow):
 
 
 def test_settling_at_the_mean_inflow_cuts_the_cycles():
-    # to 1 Pa between cycles: the capacitor's deficit shrinks by
-    # exp(-T / (R2 C)) = 0.72 a cycle, so each run ends within about
-    # 1 / (1 - 0.72) = 3.6 Pa of the periodic state (1 mmHg would stop
-    # a run from rest 2.5 mmHg short of it)
+    # each run ends within an estimated 1 Pa of the periodic state (the
+    # capacitor's deficit shrinks by exp(-T / (R2 C)) = 0.72 a cycle)
     table = bf.PeriodicSpline.read(OPENBF / "cca_inlet.dat")
     from_rest = slow_cca(table)
     cold = from_rest.run_periodic(tolerance=1.0, max_cycles=200)
@@ -39,6 +37,30 @@ def test_settling_at_the_mean_inflow_cuts_the_cycles():
     assert warm["cycles"] < cold["cycles"], (warm["cycles"], cold["cycles"])
     a, b = from_rest.probes()["outlet"].pressure, settled.probes()["outlet"].pressure
     assert abs(a.mean() - b.mean()) < 10.0  # Pa
+
+
+def test_the_estimated_distance_does_not_stop_a_slow_outlet_short():
+    # the change between cycles, at 1 mmHg, stops this outlet's charging
+    # about 2.5 mmHg short of the periodic state; the estimated distance
+    # stops within 1 mmHg of it. Truth: the same solver run to 0.1 Pa.
+    table = bf.PeriodicSpline.read(OPENBF / "cca_inlet.dat")
+    mmhg = 133.322
+
+    def mean_outlet_pressure(**criterion):
+        solver = slow_cca(table)
+        report = solver.run_periodic(max_cycles=200, **criterion)
+        return solver.probes()["outlet"].pressure.mean(), report
+
+    truth, _ = mean_outlet_pressure(tolerance=0.1)
+    by_change, change = mean_outlet_pressure(tolerance=mmhg, measure="change")
+    by_distance, distance = mean_outlet_pressure(tolerance=mmhg)
+    assert change["periodic_change"] < mmhg
+    assert truth - by_change > mmhg, (truth, by_change)
+    assert abs(truth - by_distance) < mmhg, (truth, by_distance)
+    assert distance["periodic_distance"] < mmhg <= change["periodic_distance"]
+    assert distance["cycles"] > change["cycles"]
+    with pytest.raises(bf.ConfigurationError, match="periodic measure"):
+        slow_cca(table).run_periodic(measure="rms")
 
 
 def test_progress_lines_go_to_stderr(capfd):

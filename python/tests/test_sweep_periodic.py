@@ -53,8 +53,8 @@ def test_periodic_sweep_of_vessels_equals_single_runs():
 
 def test_periodic_sweep_of_networks():
     inflows = [bf.FourierSeries(0.9, q, [0.5 * q], [0.3 * q]) for q in (6e-6, 8e-6)]
-    # to 1 Pa between cycles: a capacitor still charging by dp per cycle
-    # stores C dp / T of the mean inflow (1 mmHg would leave 2 %)
+    # to an estimated 1 Pa from the periodic state: a capacitor still
+    # charging by dp per cycle stores C dp / T of the mean inflow
     result = bf.sweep_periodic([bifurcation_spec(w) for w in inflows], tolerance=1.0,
                                max_cycles=100)
     assert result.failures == 0

@@ -33,7 +33,7 @@ use crate::physics::model::Model;
 pub use builder::{DEFAULT_CFL, End, InitialCondition, SolverBuilder, default_quadrature_points};
 pub use observer::{Observer, Progress, ProgressPrinter, StopReason};
 pub use probe::{Probe, Quantity, TimeSeries};
-pub use report::{PeriodicCriterion, RunReport, SteadyCriterion};
+pub use report::{PeriodicCriterion, PeriodicMeasure, RunReport, SteadyCriterion};
 
 /// The solution at one point.
 #[derive(Debug, Clone, Copy, PartialEq)]

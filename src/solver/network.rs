@@ -736,11 +736,13 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
         advance_to(self, t_end, observer)
     }
 
-    /// Runs cardiac cycles until the RMS pressure change between
-    /// consecutive cycles is below the tolerance at every probe (without
-    /// probes, the standard ones are added, recording every 10 steps); the
-    /// period is the inlet's (the first vessel with a periodic inlet
-    /// waveform) unless the criterion gives one.
+    /// Runs cardiac cycles until the criterion's measure (by default the
+    /// estimated distance from the periodic state, see
+    /// [`Solver::run_periodic`](crate::solver::Solver::run_periodic)) is
+    /// below the tolerance at every probe (without probes, the standard
+    /// ones are added, recording every 10 steps); the period is the inlet's
+    /// (the first vessel with a periodic inlet waveform) unless the
+    /// criterion gives one.
     pub fn run_periodic(&mut self, criterion: PeriodicCriterion<T>) -> Result<RunReport<T>, Error> {
         self.run_periodic_with(criterion, &mut ())
     }

@@ -26,10 +26,15 @@ pub struct RunReport<T> {
     /// Periodic runs: the largest RMS change of pressure between the last
     /// two cycles over the probes (pressure units).
     pub periodic_change: Option<T>,
+    /// Periodic runs of three cycles or more: the estimated distance of the
+    /// last cycle from the periodic state, largest over the probes (pressure
+    /// units; see [`PeriodicMeasure::Distance`]). Infinite while the change
+    /// does not shrink from one cycle to the next.
+    pub periodic_distance: Option<T>,
 }
 
 impl<T> RunReport<T> {
-    /// A report with no residual, cycle count or periodic change.
+    /// A report with no residual, cycle count, periodic change or distance.
     pub fn new(t: T, steps: usize, wall: Duration, stop: StopReason) -> Self {
         Self {
             t,
@@ -39,6 +44,7 @@ impl<T> RunReport<T> {
             residual: None,
             cycles: None,
             periodic_change: None,
+            periodic_distance: None,
         }
     }
 }
@@ -62,15 +68,67 @@ impl<T: Real> Default for SteadyCriterion<T> {
     }
 }
 
+/// What a periodic run compares with its tolerance, at every probe.
+///
+/// Let d_n be the RMS change of pressure between cycles n - 1 and n at a
+/// probe. Near the periodic state the error of each cycle is, to leading
+/// order, the previous one times a contraction factor rho < 1 (for a
+/// Windkessel outlet charging slowly, rho is about exp(-T / (R2 C)), T the
+/// period), so the error left after cycle n is d_n rho / (1 - rho): larger
+/// than d_n itself once rho > 1/2, and many times larger when the outlets
+/// charge over many cycles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PeriodicMeasure {
+    /// The change d_n between the last two cycles (openBF's and most peers'
+    /// test). Reached after two cycles at the earliest, but it can stop a
+    /// slowly converging run short of its periodic state by several times
+    /// the tolerance.
+    Change,
+    /// The estimated distance of the last cycle from the periodic state:
+    /// the larger of d_n and d_n rho / (1 - rho), with rho = d_n / d_(n-1),
+    /// the ratio of the last two changes (so three cycles at the earliest),
+    /// and infinite while the change does not shrink (rho >= 1). It
+    /// assumes that one mode of convergence dominates, which holds once
+    /// the fast transients of the first cycles have passed. The default.
+    #[default]
+    Distance,
+}
+
+impl PeriodicMeasure {
+    /// Every measure, in the order of [`PeriodicMeasure::NAMES`].
+    pub const ALL: [PeriodicMeasure; 2] = [PeriodicMeasure::Change, PeriodicMeasure::Distance];
+    /// The names [`PeriodicMeasure`] parses: `change`, `distance`.
+    pub const NAMES: [&'static str; 2] = ["change", "distance"];
+
+    /// The name the examples and the Python bindings use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Change => "change",
+            Self::Distance => "distance",
+        }
+    }
+}
+
+impl std::str::FromStr for PeriodicMeasure {
+    type Err = crate::Error;
+    fn from_str(s: &str) -> Result<Self, crate::Error> {
+        crate::error::parse_name(s, &Self::ALL, Self::name, "periodic measure")
+    }
+}
+
 /// When a run of cardiac cycles has reached its periodic state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PeriodicCriterion<T> {
     /// The cycle length; `None` takes the period of the inlet's waveform.
     pub period: Option<T>,
-    /// Stop when the RMS change of pressure between consecutive cycles is
-    /// below this at every probe (pressure units; the default 133.322 is
-    /// 1 mmHg in Pa, see [`PeriodicCriterion::cgs`]).
+    /// Stop when the [`measure`](PeriodicCriterion::measure) is below this
+    /// at every probe (pressure units; the default 133.322 is 1 mmHg in
+    /// Pa, see [`PeriodicCriterion::cgs`]).
     pub tolerance: T,
+    /// What is compared with the tolerance: the estimated distance from
+    /// the periodic state (the default) or the change between the last two
+    /// cycles.
+    pub measure: PeriodicMeasure,
     /// Give up (with [`Error::PeriodicStateNotReached`](crate::Error::PeriodicStateNotReached)) after this many cycles.
     pub max_cycles: usize,
     /// Pressure samples per cycle and probe for the RMS change.
@@ -81,11 +139,13 @@ pub struct PeriodicCriterion<T> {
 pub const MMHG_PA: f64 = 133.322;
 
 impl<T: Real> Default for PeriodicCriterion<T> {
-    /// The inlet's period, 1 mmHg in SI (133.322 Pa), 30 cycles, 100 samples.
+    /// The inlet's period, an estimated distance from the periodic state of
+    /// 1 mmHg in SI (133.322 Pa), 30 cycles, 100 samples.
     fn default() -> Self {
         Self {
             period: None,
             tolerance: T::of(MMHG_PA),
+            measure: PeriodicMeasure::Distance,
             max_cycles: 30,
             samples_per_cycle: 100,
         }
@@ -98,6 +158,15 @@ impl<T: Real> PeriodicCriterion<T> {
         Self {
             tolerance: T::of(MMHG_PA * 10.0),
             ..Self::default()
+        }
+    }
+
+    /// The same criterion with the change between the last two cycles as
+    /// its measure ([`PeriodicMeasure::Change`], openBF's test).
+    pub fn by_change(self) -> Self {
+        Self {
+            measure: PeriodicMeasure::Change,
+            ..self
         }
     }
 }

@@ -14,7 +14,7 @@ use crate::physics::model::Model;
 use crate::solver::Solver;
 use crate::solver::observer::{Observer, Progress, StopReason};
 use crate::solver::probe::{Probe, TimeSeries};
-use crate::solver::report::{PeriodicCriterion, RunReport, SteadyCriterion};
+use crate::solver::report::{PeriodicCriterion, PeriodicMeasure, RunReport, SteadyCriterion};
 
 impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>>
     Solver<T, M, F, S>
@@ -203,13 +203,17 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
         })
     }
 
-    /// Runs cardiac cycles until the RMS change of pressure between
-    /// consecutive cycles, sampled at `samples_per_cycle` instants of each
-    /// cycle, is below the tolerance at every probe (if no probe was added,
-    /// the inlet, middle and outlet are probed: see
-    /// [`Solver::add_standard_probes`]). Cycles start at the current time.
-    /// The report gives the cycles run and the final change; the probes hold
-    /// the last cycle.
+    /// Runs cardiac cycles until the criterion's measure is below its
+    /// tolerance at every probe (if no probe was added, the inlet, middle
+    /// and outlet are probed: see [`Solver::add_standard_probes`]): by
+    /// default the distance from the periodic state estimated from the RMS
+    /// changes of pressure between consecutive cycles
+    /// ([`PeriodicMeasure::Distance`]), or that change itself
+    /// ([`PeriodicMeasure::Change`]); the pressure is sampled at
+    /// `samples_per_cycle` instants of each cycle. Cycles start at the
+    /// current time. The report gives the cycles run, the last change and
+    /// (from the third cycle) the estimated distance; the probes hold the
+    /// last cycle.
     ///
     /// ```
     /// use bloodflow1d::prelude::*;
@@ -222,7 +226,9 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
     ///     .outlet(ThreeElementWindkessel::new(100.0, 2000.0, 2.0e-4, 0.0)?)
     ///     .build()?;
     /// let report = solver.run_periodic(PeriodicCriterion::cgs())?;
-    /// assert!(report.periodic_change.unwrap() < 1333.22);
+    /// // within 1 mmHg (in dyn/cm²) of the periodic state, by the estimate
+    /// assert!(report.periodic_distance.unwrap() < 1333.22);
+    /// assert!(report.periodic_change.unwrap() <= report.periodic_distance.unwrap());
     /// # Ok::<(), bloodflow1d::Error>(())
     /// ```
     pub fn run_periodic(&mut self, criterion: PeriodicCriterion<T>) -> Result<RunReport<T>, Error> {
@@ -342,8 +348,9 @@ fn advance_to_since<T: Real, R: Marching<T>>(
     ))
 }
 
-/// Runs cycles of `r` until the RMS pressure change between consecutive
-/// cycles is below the tolerance at every probe (see
+/// Runs cycles of `r` until the criterion's measure (the RMS pressure
+/// change between consecutive cycles, or the distance from the periodic
+/// state estimated from it) is below the tolerance at every probe (see
 /// [`Solver::run_periodic`]).
 pub(crate) fn run_periodic<T: Real, R: Marching<T>>(
     r: &mut R,
@@ -384,12 +391,16 @@ pub(crate) fn run_periodic<T: Real, R: Marching<T>>(
     let mut samples = vec![T::zero(); ns * np];
     let mut previous = vec![T::zero(); ns * np];
     let mut now = vec![T::zero(); np];
+    // per probe, the RMS change of the cycle before
+    let mut last_changes = vec![T::zero(); np];
     let mut change = T::infinity();
+    let mut distance = None;
     let t0 = r.now();
-    let report = |r: &R, stop, cycles, change| {
+    let report = |r: &R, stop, cycles, change, distance| {
         let mut rep = RunReport::new(r.now(), r.step_count() - steps0, start.elapsed(), stop);
         rep.cycles = Some(cycles);
         rep.periodic_change = Some(change);
+        rep.periodic_distance = distance;
         rep
     };
     for cycle in 1..=criterion.max_cycles {
@@ -398,7 +409,7 @@ pub(crate) fn run_periodic<T: Real, R: Marching<T>>(
         for k in 0..ns {
             let tk = c0 + period * T::of_usize(k + 1) / T::of_usize(ns);
             if advance_to_since(r, tk, observer, start)?.stop == StopReason::Observer {
-                return Ok(report(r, StopReason::Observer, cycle - 1, change));
+                return Ok(report(r, StopReason::Observer, cycle - 1, change, distance));
             }
             r.probe_pressures(&mut now)?;
             for (j, &p) in now.iter().enumerate() {
@@ -407,27 +418,204 @@ pub(crate) fn run_periodic<T: Real, R: Marching<T>>(
         }
         if cycle > 1 {
             change = T::zero();
-            for (now, before) in samples.chunks_exact(ns).zip(previous.chunks_exact(ns)) {
+            let mut far = T::zero();
+            let chunks = samples.chunks_exact(ns).zip(previous.chunks_exact(ns));
+            for ((now, before), last) in chunks.zip(&mut last_changes) {
                 let sum = now
                     .iter()
                     .zip(before)
                     .fold(T::zero(), |s, (a, b)| s + (*a - *b) * (*a - *b));
-                change = change.max((sum / T::of_usize(ns)).sqrt());
+                let d = (sum / T::of_usize(ns)).sqrt();
+                change = change.max(d);
+                if cycle > 2 {
+                    far = far.max(distance_left(d, *last));
+                }
+                *last = d;
             }
-            if change < criterion.tolerance {
-                return Ok(report(r, StopReason::Reached, cycle, change));
+            distance = (cycle > 2).then_some(far);
+            let measured = match criterion.measure {
+                PeriodicMeasure::Change => change,
+                PeriodicMeasure::Distance => distance.unwrap_or(T::infinity()),
+            };
+            if measured < criterion.tolerance {
+                return Ok(report(r, StopReason::Reached, cycle, change, distance));
             }
             let mut p = r.progress(r.last_dt(), start);
             p.cycle = Some((cycle, change));
             if !observer.observe(&p) {
-                return Ok(report(r, StopReason::Observer, cycle, change));
+                return Ok(report(r, StopReason::Observer, cycle, change, distance));
             }
         }
         std::mem::swap(&mut samples, &mut previous);
     }
     Err(Error::PeriodicStateNotReached {
         cycles: criterion.max_cycles,
+        measure: criterion.measure.name(),
         change: change.as_f64(),
+        distance: distance.map_or(f64::INFINITY, |d| d.as_f64()),
         tolerance: criterion.tolerance.as_f64(),
     })
+}
+
+/// The estimated distance from the periodic state after a cycle that
+/// changed by `d`, the one before having changed by `before`: the
+/// geometric tail d rho / (1 - rho) of the changes still to come, rho =
+/// d / before, but never less than `d`; infinite unless the change shrank.
+fn distance_left<T: Real>(d: T, before: T) -> T {
+    if d == T::zero() {
+        return T::zero();
+    }
+    if d.partial_cmp(&before) != Some(std::cmp::Ordering::Less) {
+        return T::infinity();
+    }
+    let rho = d / before;
+    d.max(d * rho / (T::one() - rho))
+}
+
+#[cfg(test)]
+mod tests {
+    //! The periodic loop on a 0D RC outlet, dp/dt = (Q(t) - p/R)/C with
+    //! Q = q0 + q1 sin(w t), marched exactly: p(t) = p*(t) + (p(s) - p*(s))
+    //! exp(-(t - s)/tau), with the periodic solution p*(t) = R q0 +
+    //! R q1 (sin(w t) - w tau cos(w t)) / (1 + (w tau)^2), tau = R C. Its
+    //! error after each cycle is the one before times rho = exp(-T/tau), so
+    //! the distance left is known exactly.
+    use super::*;
+
+    const R: f64 = 1.0e3;
+    const Q0: f64 = 0.1;
+    const Q1: f64 = 0.08;
+    const PERIOD: f64 = 1.0;
+    const STEPS_PER_CYCLE: usize = 200;
+
+    struct Rc {
+        tau: f64,
+        t: f64,
+        p: [f64; 1],
+        steps: usize,
+        dt: f64,
+    }
+
+    impl Rc {
+        fn periodic(&self, t: f64) -> f64 {
+            let w = 2.0 * std::f64::consts::PI / PERIOD;
+            let wt = w * self.tau;
+            R * Q0 + R * Q1 * ((w * t).sin() - wt * (w * t).cos()) / (1.0 + wt * wt)
+        }
+    }
+
+    impl Marching<f64> for Rc {
+        fn now(&self) -> f64 {
+            self.t
+        }
+        fn step_count(&self) -> usize {
+            self.steps
+        }
+        fn last_dt(&self) -> f64 {
+            self.dt
+        }
+        fn step_limited(&mut self, max_dt: Option<f64>) -> Result<f64, Error> {
+            let dt = max_dt.map_or(PERIOD, |m| m.min(PERIOD / STEPS_PER_CYCLE as f64));
+            let t1 = self.t + dt;
+            let e = self.p[0] - self.periodic(self.t);
+            self.p[0] = self.periodic(t1) + e * (-dt / self.tau).exp();
+            self.t = t1;
+            self.steps += 1;
+            self.dt = dt;
+            Ok(dt)
+        }
+        fn progress(&self, dt: f64, start: Instant) -> Progress<'_, f64> {
+            Progress {
+                t: self.t,
+                steps: self.steps,
+                dt,
+                residual: None,
+                cycle: None,
+                wall: start.elapsed(),
+                state: &self.p,
+                probes: &[],
+            }
+        }
+        fn inlet_period(&self) -> Option<f64> {
+            Some(PERIOD)
+        }
+        fn probe_count(&self) -> usize {
+            1
+        }
+        fn forget_probes(&mut self) {}
+        fn probe_pressures(&self, out: &mut [f64]) -> Result<(), Error> {
+            out[0] = self.p[0];
+            Ok(())
+        }
+    }
+
+    /// From p = 0, the RMS distance of the last cycle's samples from the
+    /// periodic solution after running with `measure` at `tolerance`.
+    fn run(tau: f64, measure: PeriodicMeasure, tolerance: f64) -> (RunReport<f64>, f64) {
+        let mut rc = Rc {
+            tau,
+            t: 0.0,
+            p: [0.0],
+            steps: 0,
+            dt: 0.0,
+        };
+        let criterion = PeriodicCriterion {
+            tolerance,
+            measure,
+            max_cycles: 200,
+            ..PeriodicCriterion::default()
+        };
+        let report = run_periodic(&mut rc, criterion, &mut ()).unwrap();
+        let cycles = report.cycles.unwrap() as f64;
+        // the error e0 exp(-t/tau) sampled as the loop samples it
+        let e0 = -rc.periodic(0.0);
+        let ns = criterion.samples_per_cycle;
+        let sum: f64 = (1..=ns)
+            .map(|k| {
+                let t = (cycles - 1.0) * PERIOD + PERIOD * k as f64 / ns as f64;
+                (e0 * (-t / tau).exp()).powi(2)
+            })
+            .sum();
+        (report, (sum / ns as f64).sqrt())
+    }
+
+    #[test]
+    fn the_change_stops_a_slow_outlet_short_and_the_distance_does_not() {
+        // tau = 10 T: rho = 0.905, the distance left is 9.5 times the change
+        let tol = 1.0;
+        let (by_change, left) = run(10.0, PeriodicMeasure::Change, tol);
+        assert!(by_change.periodic_change.unwrap() < tol);
+        assert!(left > 5.0 * tol, "left {left}");
+        let (by_distance, left) = run(10.0, PeriodicMeasure::Distance, tol);
+        assert!(left < tol, "left {left}");
+        // the estimate is the exact distance under exact geometric decay
+        let estimate = by_distance.periodic_distance.unwrap();
+        assert!((estimate / left - 1.0).abs() < 1e-9, "{estimate} vs {left}");
+        // and it stops at the first cycle within the tolerance
+        let rho = (-PERIOD / 10.0f64).exp();
+        let one_more_back = left / rho;
+        assert!(one_more_back > tol, "stopped a cycle late: {one_more_back}");
+        assert!(by_distance.cycles.unwrap() > by_change.cycles.unwrap());
+    }
+
+    #[test]
+    fn a_fast_outlet_stops_by_the_change_alone() {
+        // tau = T/5: rho = exp(-5), the distance is the change itself
+        let (r, left) = run(0.2, PeriodicMeasure::Distance, 1e-6);
+        let d = r.periodic_distance.unwrap();
+        assert_eq!(d, r.periodic_change.unwrap());
+        let rho = (-5.0f64).exp();
+        assert!(left < 1e-6 * rho / (1.0 - rho), "left {left}");
+    }
+
+    #[test]
+    fn distance_left_is_the_geometric_tail() {
+        assert_eq!(distance_left(0.0, 0.0), 0.0);
+        assert_eq!(distance_left(1.0, 1.0), f64::INFINITY);
+        assert_eq!(distance_left(2.0, 1.0), f64::INFINITY);
+        // rho = 0.9: 1 + 0.9 + 0.81 + ... after this one, times rho
+        assert!((distance_left(0.9f64, 1.0) - 8.1).abs() < 1e-12);
+        // rho = 0.25: the tail 1/3 of the change is below the change
+        assert_eq!(distance_left(0.25, 1.0), 0.25);
+    }
 }
