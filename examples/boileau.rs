@@ -143,9 +143,11 @@ fn run<M: Model<f64> + 'static>(model: M, o: &Options) -> Result<(), Box<dyn std
             r.periodic_change.unwrap_or(f64::NAN)
         );
         println!("periodic_measure={}", o.measure.name());
-        if let Some(d) = r.periodic_distance {
-            println!("periodic_distance_pa={d:.6e}");
-        }
+        // inf: no estimate (a run stopped by the change after two cycles)
+        println!(
+            "periodic_distance_pa={:.6e}",
+            r.periodic_distance.unwrap_or(f64::INFINITY)
+        );
     }
     let mean_p_out = probes[2].time_mean(Quantity::Pressure);
     let mean_q_in = probes[0].time_mean(Quantity::Flow);

@@ -169,7 +169,7 @@ fn run(o: &Options) -> Result<(), Box<dyn std::error::Error>> {
     net.add_standard_probes(every)?;
     let criterion = PeriodicCriterion {
         tolerance: o.tolerance.unwrap_or(model.solver.convergence_tolerance) * MMHG_PA,
-        max_cycles: o.cycles_max.unwrap_or(model.solver.cycles).max(2),
+        max_cycles: o.cycles_max.unwrap_or(model.solver.cycles),
         measure: o.measure,
         ..PeriodicCriterion::default()
     };
@@ -238,9 +238,11 @@ fn run(o: &Options) -> Result<(), Box<dyn std::error::Error>> {
         report.periodic_change.unwrap_or(f64::NAN)
     );
     println!("periodic_measure={}", o.measure.name());
-    if let Some(d) = report.periodic_distance {
-        println!("periodic_distance_pa={d:.6e}");
-    }
+    // inf: no estimate (a run stopped by the change after two cycles)
+    println!(
+        "periodic_distance_pa={:.6e}",
+        report.periodic_distance.unwrap_or(f64::INFINITY)
+    );
     println!("steps={}", net.steps());
     println!(
         "global_step_work_ratio={:.3}",

@@ -300,7 +300,7 @@ fn the_estimated_distance_stops_within_its_tolerance_of_the_periodic_state() {
     );
     assert!(left < tolerance, "left {left} Pa");
     assert!(
-        (estimate / left - 1.0).abs() < 0.1,
+        (estimate / left - 1.0).abs() < 0.02,
         "estimate {estimate} vs {left}"
     );
     assert!(

@@ -386,6 +386,7 @@ class Solver:
         samples_per_cycle: Optional[int] = None,
         period: Optional[float] = None,
         progress: bool = False,
+        *,
         measure: Literal["change", "distance"] = "distance",
     ) -> _RunReport: ...
     def set_inlet(self, inlet: Boundary) -> None: ...
@@ -466,6 +467,7 @@ class NetworkSolver:
         samples_per_cycle: Optional[int] = None,
         period: Optional[float] = None,
         progress: bool = False,
+        *,
         measure: Literal["change", "distance"] = "distance",
     ) -> _RunReport: ...
     def evaluate(self, vessel: _VesselRef, z: float) -> _SampleDict: ...

@@ -451,7 +451,7 @@ impl NetworkSolver {
     /// Cardiac cycles to the periodic state (see ``Solver.run_periodic``);
     /// without probes, every vessel's inlet, middle and outlet are probed.
     #[pyo3(signature = (tolerance = None, max_cycles = None, samples_per_cycle = None,
-        period = None, progress = false, measure = "distance"))]
+        period = None, progress = false, *, measure = "distance"))]
     #[allow(clippy::too_many_arguments)]
     fn run_periodic<'py>(
         &self,

@@ -59,6 +59,9 @@ impl Observer<f64> for PyObserver {
                 if let Some((c, change)) = p.cycle {
                     line += &format!(", cycle {c}, change {change:.3e}");
                 }
+                if let Some(d) = p.periodic_distance {
+                    line += &format!(", distance {d:.3e}");
+                }
                 line += &format!(" ({:.1} s)\n", p.wall.as_secs_f64());
                 Python::attach(|py| {
                     // a closed or replaced stderr must not stop the run

@@ -611,14 +611,14 @@ impl Solver {
     /// probe (default 1 mmHg in Pa, 133.322: give it in your units).
     /// ``measure="distance"`` (the default) bounds the distance from the
     /// periodic state estimated from the last two RMS pressure changes
-    /// between cycles (at least three cycles; it does not stop a slowly
-    /// charging Windkessel short); ``"change"`` the last change itself
-    /// (openBF's test). The
+    /// between cycles (at least three cycles; unlike the change alone, it
+    /// accounts for a slowly charging Windkessel's remaining charge);
+    /// ``"change"`` the last change itself (openBF's test). The
     /// report has ``periodic_change`` and, from the third cycle,
     /// ``periodic_distance``. Without probes, the inlet, middle and outlet
     /// are probed; after the run the probes hold the last cycle.
     #[pyo3(signature = (tolerance = None, max_cycles = None, samples_per_cycle = None,
-        period = None, progress = false, measure = "distance"))]
+        period = None, progress = false, *, measure = "distance"))]
     #[allow(clippy::too_many_arguments)]
     fn run_periodic<'py>(
         &self,

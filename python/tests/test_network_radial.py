@@ -62,7 +62,8 @@ def test_openbf_bifurcation_to_the_periodic_state():
     solver = bf.NetworkSolver.from_openbf(OPENBF / "ibif.yaml", from_steady=True)
     assert solver.warnings == []
     report = solver.run_periodic()
-    assert report["periodic_change"] < 133.322 and report["cycles"] <= 10
+    assert report["periodic_distance"] < 133.322 and report["cycles"] <= 10
+    assert report["periodic_change"] <= report["periodic_distance"]
     probes = solver.probes()
     assert {"parent/inlet", "d1/mid", "d2/outlet"} <= set(probes)
     p = probes["d1/outlet"].pressure

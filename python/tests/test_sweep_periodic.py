@@ -58,6 +58,8 @@ def test_periodic_sweep_of_networks():
     result = bf.sweep_periodic([bifurcation_spec(w) for w in inflows], tolerance=1.0,
                                max_cycles=100)
     assert result.failures == 0
+    assert np.all(result.periodic_distance < 1.0)
+    assert np.all(result.periodic_change <= result.periodic_distance)
     assert "d1/outlet" in result.probe_names and len(result.probe_names) == 9
     k = result.probe_names.index("d1/outlet")
     for i, w in enumerate(inflows):

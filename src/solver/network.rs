@@ -782,6 +782,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
             dt,
             residual: None,
             cycle: None,
+            periodic_distance: None,
             wall: start.elapsed(),
             state: &self.u,
             probes: &self.probes,

@@ -31,6 +31,10 @@ pub struct Progress<'a, T> {
     /// Cardiac cycles completed and the last cycle-to-cycle change
     /// (periodic runs only).
     pub cycle: Option<(usize, T)>,
+    /// The estimated distance from the periodic state (periodic runs, from
+    /// the third cycle; see
+    /// [`PeriodicMeasure::Distance`](crate::solver::PeriodicMeasure::Distance)).
+    pub periodic_distance: Option<T>,
     /// Wall-clock time since the run started.
     pub wall: Duration,
     /// The solver's full state vector (see
@@ -82,6 +86,9 @@ impl<T: Real> Observer<T> for ProgressPrinter {
                 .unwrap_or_default();
             if let Some((c, change)) = p.cycle {
                 res += &format!(", cycle {c}, change {:.3e}", change.as_f64());
+            }
+            if let Some(d) = p.periodic_distance {
+                res += &format!(", distance {:.3e}", d.as_f64());
             }
             eprintln!(
                 "[{}] t = {:.6}, step {}, dt = {:.3e}{} ({:.1} s)",

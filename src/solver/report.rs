@@ -72,11 +72,12 @@ impl<T: Real> Default for SteadyCriterion<T> {
 ///
 /// Let d_n be the RMS change of pressure between cycles n - 1 and n at a
 /// probe. Near the periodic state the error of each cycle is, to leading
-/// order, the previous one times a contraction factor rho < 1 (for a
-/// Windkessel outlet charging slowly, rho is about exp(-T / (R2 C)), T the
-/// period), so the error left after cycle n is d_n rho / (1 - rho): larger
-/// than d_n itself once rho > 1/2, and many times larger when the outlets
-/// charge over many cycles.
+/// order, the previous one times a contraction factor rho < 1 (for one
+/// vessel whose Windkessel capacitor holds most of the compliance, rho is
+/// about exp(-T / (R2 C)), T the period; larger in networks), so the error
+/// left after cycle n is d_n rho / (1 - rho): larger than d_n itself once
+/// rho > 1/2, and many times larger when the outlets charge over many
+/// cycles (docs/theory.md §19).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum PeriodicMeasure {
     /// The change d_n between the last two cycles (openBF's and most peers'
@@ -89,7 +90,12 @@ pub enum PeriodicMeasure {
     /// the ratio of the last two changes (so three cycles at the earliest),
     /// and infinite while the change does not shrink (rho >= 1). It
     /// assumes that one mode of convergence dominates, which holds once
-    /// the fast transients of the first cycles have passed. The default.
+    /// the fast transients of the first cycles have passed; at the third
+    /// cycle, the earliest stop, the ratio may still be theirs and the
+    /// estimate low (the upper thoracic aorta of docs/validation.md §12:
+    /// 12.3 Pa estimated, 15.7 Pa left). A probe whose change is at the
+    /// level of rounding (1000 machine epsilons of its RMS pressure) counts
+    /// as converged. The default.
     #[default]
     Distance,
 }
@@ -129,7 +135,9 @@ pub struct PeriodicCriterion<T> {
     /// the periodic state (the default) or the change between the last two
     /// cycles.
     pub measure: PeriodicMeasure,
-    /// Give up (with [`Error::PeriodicStateNotReached`](crate::Error::PeriodicStateNotReached)) after this many cycles.
+    /// Give up (with [`Error::PeriodicStateNotReached`](crate::Error::PeriodicStateNotReached)) after this many cycles:
+    /// at least 3 for [`PeriodicMeasure::Distance`], 2 for
+    /// [`PeriodicMeasure::Change`].
     pub max_cycles: usize,
     /// Pressure samples per cycle and probe for the RMS change.
     pub samples_per_cycle: usize,

@@ -109,6 +109,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
             dt,
             residual: None,
             cycle: None,
+            periodic_distance: None,
             wall: start.elapsed(),
             state: &self.u,
             probes: &self.probes,
@@ -376,11 +377,28 @@ pub(crate) fn run_periodic<T: Real, R: Marching<T>>(
         "a positive pressure tolerance",
         |x| x > T::zero(),
     )?;
-    if criterion.samples_per_cycle < 2 || criterion.max_cycles < 2 {
+    if criterion.samples_per_cycle < 2 {
         return Err(ParameterError::new(
-            "samples_per_cycle/max_cycles",
-            criterion.samples_per_cycle.min(criterion.max_cycles) as f64,
-            "at least 2 samples per cycle and 2 cycles",
+            "samples_per_cycle",
+            criterion.samples_per_cycle as f64,
+            "at least 2 samples per cycle",
+        )
+        .into());
+    }
+    let min_cycles = match criterion.measure {
+        PeriodicMeasure::Change => 2,
+        PeriodicMeasure::Distance => 3,
+    };
+    if criterion.max_cycles < min_cycles {
+        return Err(ParameterError::new(
+            "max_cycles",
+            criterion.max_cycles as f64,
+            match criterion.measure {
+                PeriodicMeasure::Change => "at least 2 cycles (a change needs two)",
+                PeriodicMeasure::Distance => {
+                    "at least 3 cycles (the estimated distance needs two changes)"
+                }
+            },
         )
         .into());
     }
@@ -426,9 +444,13 @@ pub(crate) fn run_periodic<T: Real, R: Marching<T>>(
                     .zip(before)
                     .fold(T::zero(), |s, (a, b)| s + (*a - *b) * (*a - *b));
                 let d = (sum / T::of_usize(ns)).sqrt();
+                // a NaN must not pass for a small change (max skips NaN)
+                let d = if d.is_nan() { T::infinity() } else { d };
                 change = change.max(d);
                 if cycle > 2 {
-                    far = far.max(distance_left(d, *last));
+                    let level = now.iter().fold(T::zero(), |s, p| s + *p * *p);
+                    let rounding = T::of(1e3) * T::epsilon() * (level / T::of_usize(ns)).sqrt();
+                    far = far.max(distance_left(d, *last, rounding));
                 }
                 *last = d;
             }
@@ -442,6 +464,7 @@ pub(crate) fn run_periodic<T: Real, R: Marching<T>>(
             }
             let mut p = r.progress(r.last_dt(), start);
             p.cycle = Some((cycle, change));
+            p.periodic_distance = distance;
             if !observer.observe(&p) {
                 return Ok(report(r, StopReason::Observer, cycle, change, distance));
             }
@@ -461,8 +484,10 @@ pub(crate) fn run_periodic<T: Real, R: Marching<T>>(
 /// changed by `d`, the one before having changed by `before`: the
 /// geometric tail d rho / (1 - rho) of the changes still to come, rho =
 /// d / before, but never less than `d`; infinite unless the change shrank.
-fn distance_left<T: Real>(d: T, before: T) -> T {
-    if d == T::zero() {
+/// A change not above `rounding` (the level of rounding errors in the
+/// pressure) is converged: zero.
+fn distance_left<T: Real>(d: T, before: T, rounding: T) -> T {
+    if d <= rounding {
         return T::zero();
     }
     if d.partial_cmp(&before) != Some(std::cmp::Ordering::Less) {
@@ -531,6 +556,7 @@ mod tests {
                 dt,
                 residual: None,
                 cycle: None,
+                periodic_distance: None,
                 wall: start.elapsed(),
                 state: &self.p,
                 probes: &[],
@@ -599,23 +625,76 @@ mod tests {
     }
 
     #[test]
-    fn a_fast_outlet_stops_by_the_change_alone() {
-        // tau = T/5: rho = exp(-5), the distance is the change itself
-        let (r, left) = run(0.2, PeriodicMeasure::Distance, 1e-6);
-        let d = r.periodic_distance.unwrap();
-        assert_eq!(d, r.periodic_change.unwrap());
-        let rho = (-5.0f64).exp();
-        assert!(left < 1e-6 * rho / (1.0 - rho), "left {left}");
+    fn a_fast_outlet_stops_when_the_change_does() {
+        // tau = T/5: rho = exp(-5), the change bounds the distance left
+        let (by_distance, left) = run(0.2, PeriodicMeasure::Distance, 1e-6);
+        let (by_change, _) = run(0.2, PeriodicMeasure::Change, 1e-6);
+        assert!(by_change.cycles.unwrap() >= 3);
+        assert_eq!(by_distance.cycles, by_change.cycles);
+        assert!(left < by_distance.periodic_change.unwrap());
+    }
+
+    #[test]
+    fn the_reference_solves_the_rc_equation() {
+        // an independent check of p*: dp*/dt = (Q - p*/R)/C by central
+        // differences
+        let rc = Rc {
+            tau: 0.7,
+            t: 0.0,
+            p: [0.0],
+            steps: 0,
+            dt: 0.0,
+        };
+        let capacitance = rc.tau / R;
+        let h = 1e-5;
+        for k in 0..20 {
+            let t = 0.05 * k as f64;
+            let slope = (rc.periodic(t + h) - rc.periodic(t - h)) / (2.0 * h);
+            let q = Q0 + Q1 * (2.0 * std::f64::consts::PI * t / PERIOD).sin();
+            let rhs = (q - rc.periodic(t) / R) / capacitance;
+            assert!(
+                (slope - rhs).abs() < 1e-6 * rhs.abs().max(1.0),
+                "t {t}: {slope} vs {rhs}"
+            );
+        }
+        assert!((rc.periodic(0.3) - rc.periodic(0.3 + PERIOD)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn too_few_cycles_for_the_measure_are_refused() {
+        let mut rc = Rc {
+            tau: 1.0,
+            t: 0.0,
+            p: [0.0],
+            steps: 0,
+            dt: 0.0,
+        };
+        let two = PeriodicCriterion {
+            max_cycles: 2,
+            ..PeriodicCriterion::default()
+        };
+        let e = run_periodic(&mut rc, two, &mut ()).unwrap_err();
+        assert!(e.to_string().contains("max_cycles"), "{e}");
+        // two cycles are enough for the change: it runs them
+        let by_change = run_periodic(&mut rc, two.by_change(), &mut ());
+        assert!(
+            !matches!(by_change, Err(Error::Parameter(_))),
+            "{by_change:?}"
+        );
+        assert!((rc.t - 2.0 * PERIOD).abs() < 1e-9, "t = {}", rc.t);
     }
 
     #[test]
     fn distance_left_is_the_geometric_tail() {
-        assert_eq!(distance_left(0.0, 0.0), 0.0);
-        assert_eq!(distance_left(1.0, 1.0), f64::INFINITY);
-        assert_eq!(distance_left(2.0, 1.0), f64::INFINITY);
-        // rho = 0.9: 1 + 0.9 + 0.81 + ... after this one, times rho
-        assert!((distance_left(0.9f64, 1.0) - 8.1).abs() < 1e-12);
-        // rho = 0.25: the tail 1/3 of the change is below the change
-        assert_eq!(distance_left(0.25, 1.0), 0.25);
+        assert_eq!(distance_left(0.0, 0.0, 0.0), 0.0);
+        assert_eq!(distance_left(1.0, 1.0, 0.0), f64::INFINITY);
+        assert_eq!(distance_left(2.0, 1.0, 0.0), f64::INFINITY);
+        // rho = 0.9: the changes still to come, 0.9 (0.9 + 0.81 + ...), sum to
+        // d rho / (1 - rho) = 8.1
+        assert!((distance_left(0.9f64, 1.0, 0.0) - 8.1).abs() < 1e-12);
+        // rho = 0.25: that tail, 1/3 of the change, is below the change
+        assert_eq!(distance_left(0.25, 1.0, 0.0), 0.25);
+        // a growing change at the level of rounding counts as converged
+        assert_eq!(distance_left(2e-12, 1e-12, 1e-11), 0.0);
     }
 }
