@@ -47,7 +47,7 @@ impl Observer<f64> for PyObserver {
     fn observe(&mut self, p: &Progress<'_, f64>) -> bool {
         if let Some((label, last)) = &mut self.printer {
             let now = Instant::now();
-            if last.is_none_or(|l| now - l >= PROGRESS_INTERVAL) {
+            if p.cycle.is_some() || last.is_none_or(|l| now - l >= PROGRESS_INTERVAL) {
                 *last = Some(now);
                 let mut line = format!(
                     "[{label}] t = {:.6}, step {}, dt = {:.3e}",

@@ -70,6 +70,15 @@ def test_progress_lines_go_to_stderr(capfd):
     assert "[advance_to] t = " in err
 
 
+def test_a_periodic_run_reports_every_cycle(capfd):
+    solver = cca_solver(bf.PeriodicSpline.read(OPENBF / "cca_inlet.dat"))
+    report = solver.run_periodic(progress=True)
+    err = capfd.readouterr().err
+    for c in range(2, report["cycles"] + 1):
+        assert f", cycle {c}, change " in err, err
+    assert ", distance " in err
+
+
 def test_ctrl_c_stops_a_run_and_keeps_the_state():
     solver = cca_solver(bf.PeriodicSpline.read(OPENBF / "cca_inlet.dat"))
     timer = threading.Timer(0.3, _thread.interrupt_main)

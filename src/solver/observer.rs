@@ -56,7 +56,9 @@ impl<T> Observer<T> for () {
     }
 }
 
-/// Prints a progress line to stderr at most every `interval`.
+/// Prints a progress line to stderr at most every `interval`, and at the
+/// end of every cycle of a periodic run (with the cycle's change and
+/// estimated distance from the periodic state).
 #[derive(Debug, Clone)]
 pub struct ProgressPrinter {
     label: String,
@@ -78,7 +80,9 @@ impl ProgressPrinter {
 impl<T: Real> Observer<T> for ProgressPrinter {
     fn observe(&mut self, p: &Progress<'_, T>) -> bool {
         let now = Instant::now();
-        if self.last.is_none_or(|l| now - l >= self.interval) {
+        // every cycle's end too: its change and distance are what a user
+        // watching a periodic run waits for
+        if p.cycle.is_some() || self.last.is_none_or(|l| now - l >= self.interval) {
             self.last = Some(now);
             let mut res = p
                 .residual

@@ -459,13 +459,16 @@ pub(crate) fn run_periodic<T: Real, R: Marching<T>>(
                 PeriodicMeasure::Change => change,
                 PeriodicMeasure::Distance => distance.unwrap_or(T::infinity()),
             };
-            if measured < criterion.tolerance {
-                return Ok(report(r, StopReason::Reached, cycle, change, distance));
-            }
+            let reached = measured < criterion.tolerance;
             let mut p = r.progress(r.last_dt(), start);
             p.cycle = Some((cycle, change));
             p.periodic_distance = distance;
-            if !observer.observe(&p) {
+            // the last cycle is observed too; the run has ended either way
+            let go_on = observer.observe(&p);
+            if reached {
+                return Ok(report(r, StopReason::Reached, cycle, change, distance));
+            }
+            if !go_on {
                 return Ok(report(r, StopReason::Observer, cycle, change, distance));
             }
         }
@@ -658,6 +661,36 @@ mod tests {
             );
         }
         assert!((rc.periodic(0.3) - rc.periodic(0.3 + PERIOD)).abs() < 1e-12);
+    }
+
+    /// Records the cycle information observers see.
+    struct Cycles(Vec<(usize, Option<f64>)>);
+
+    impl Observer<f64> for Cycles {
+        fn observe(&mut self, p: &Progress<'_, f64>) -> bool {
+            if let Some((c, _)) = p.cycle {
+                self.0.push((c, p.periodic_distance));
+            }
+            true
+        }
+    }
+
+    #[test]
+    fn observers_see_every_cycle_with_its_distance() {
+        let mut rc = Rc {
+            tau: 10.0,
+            t: 0.0,
+            p: [0.0],
+            steps: 0,
+            dt: 0.0,
+        };
+        let mut seen = Cycles(Vec::new());
+        let report = run_periodic(&mut rc, PeriodicCriterion::default(), &mut seen).unwrap();
+        let last = report.cycles.unwrap();
+        let cycles: Vec<usize> = seen.0.iter().map(|c| c.0).collect();
+        assert_eq!(cycles, (2..=last).collect::<Vec<_>>());
+        assert_eq!(seen.0[0].1, None);
+        assert_eq!(seen.0[last - 2].1, report.periodic_distance);
     }
 
     #[test]
