@@ -1,6 +1,7 @@
 """Shared set-up: the repository, the Rust examples' outputs to compare with,
 and the paper's parameters (Table 1, CGS)."""
 
+import csv
 import os
 import pathlib
 import subprocess
@@ -36,6 +37,16 @@ def run_example(name, *args):
         text=True,
     )
     return out.stdout
+
+
+def rust_csv(folder, example, csv_name, *args):
+    """The rows (dicts) of a CSV file a Rust example writes into `folder`
+    (run with `*args --out folder` unless the file is already there)."""
+    path = pathlib.Path(folder) / csv_name
+    if not path.exists():
+        run_example(example, *args, "--out", str(folder))
+    with open(path) as f:
+        return list(csv.DictReader(f))
 
 
 @pytest.fixture(scope="session")

@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from conftest import ROOT, run_example
+from conftest import ROOT, rust_csv
 
 EXAMPLES = ROOT / "python" / "examples"
 
@@ -22,13 +22,9 @@ def test_python_sweep_equals_the_rust_example(tmp_path, rust_out):
     # the same threads, so the same chunks and warm-start chains
     keys = run("sweep.py", "--cases", "400", "--threads", "2", "--out", str(tmp_path))
     assert keys["cases"] == "400" and keys["failures"] == "0"
-    rust = rust_out / "sweep"
-    if not (rust / "sweep.csv").exists():
-        run_example("sweep", "--cases", "400", "--threads", "2", "--out", str(rust))
+    theirs = rust_csv(rust_out / "sweep", "sweep", "sweep.csv", "--cases", "400", "--threads", "2")
     with open(tmp_path / "sweep.csv") as f:
         ours = list(csv.DictReader(f))
-    with open(rust / "sweep.csv") as f:
-        theirs = list(csv.DictReader(f))
     assert len(ours) == len(theirs) == 400
     for a, b in zip(ours, theirs):
         for k in ("severity", "stretch", "velocity", "iterations"):

@@ -2,21 +2,16 @@
 summary.csv (`cargo run --release --example paper_stenosis -- --model both`):
 the same model, mesh, degree and Newton tolerance give the same numbers."""
 
-import csv
-
 import pytest
 
 import bloodflow1d as bf
-from conftest import CASES, PEAK_VELOCITY, paper_vessel, run_example
+from conftest import CASES, PEAK_VELOCITY, paper_vessel, rust_csv
 
 
 @pytest.fixture(scope="module")
 def summary(rust_out):
-    out = rust_out / "paper_stenosis"
-    if not (out / "summary.csv").exists():
-        run_example("paper_stenosis", "--model", "both", "--out", str(out))
-    with open(out / "summary.csv") as f:
-        return {(r["model"], r["case"]): r for r in csv.DictReader(f)}
+    rows = rust_csv(rust_out / "paper_stenosis", "paper_stenosis", "summary.csv", "--model", "both")
+    return {(r["model"], r["case"]): r for r in rows}
 
 
 @pytest.mark.parametrize("model", ["classical", "extended"])

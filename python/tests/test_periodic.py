@@ -2,14 +2,13 @@
 common carotid artery (`cargo run --release --example boileau -- --case cca`,
 SI units, P2 on 24 elements, RCR outlet, openBF's inflow table)."""
 
-import csv
 import math
 
 import numpy as np
 import pytest
 
 import bloodflow1d as bf
-from conftest import OPENBF, run_example
+from conftest import OPENBF, rust_csv
 
 
 def cca_solver(inflow):
@@ -33,11 +32,7 @@ def cca_solver(inflow):
 
 @pytest.fixture(scope="module")
 def rust_cca(rust_out):
-    out = rust_out / "boileau"
-    if not (out / "cca.csv").exists():
-        run_example("boileau", "--case", "cca", "--out", str(out))
-    with open(out / "cca.csv") as f:
-        rows = list(csv.DictReader(f))
+    rows = rust_csv(rust_out / "boileau", "boileau", "cca.csv", "--case", "cca")
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
 
 

@@ -385,22 +385,17 @@ pub(crate) fn run_periodic<T: Real, R: Marching<T>>(
         )
         .into());
     }
-    let min_cycles = match criterion.measure {
-        PeriodicMeasure::Change => 2,
-        PeriodicMeasure::Distance => 3,
+    let (min_cycles, expected) = match criterion.measure {
+        PeriodicMeasure::Change => (2, "at least 2 cycles (a change needs two)"),
+        PeriodicMeasure::Distance => (
+            3,
+            "at least 3 cycles (the estimated distance needs two changes)",
+        ),
     };
     if criterion.max_cycles < min_cycles {
-        return Err(ParameterError::new(
-            "max_cycles",
-            criterion.max_cycles as f64,
-            match criterion.measure {
-                PeriodicMeasure::Change => "at least 2 cycles (a change needs two)",
-                PeriodicMeasure::Distance => {
-                    "at least 3 cycles (the estimated distance needs two changes)"
-                }
-            },
-        )
-        .into());
+        return Err(
+            ParameterError::new("max_cycles", criterion.max_cycles as f64, expected).into(),
+        );
     }
     let start = Instant::now();
     let steps0 = r.step_count();
@@ -435,26 +430,8 @@ pub(crate) fn run_periodic<T: Real, R: Marching<T>>(
             }
         }
         if cycle > 1 {
-            change = T::zero();
-            let mut far = T::zero();
-            let chunks = samples.chunks_exact(ns).zip(previous.chunks_exact(ns));
-            for ((now, before), last) in chunks.zip(&mut last_changes) {
-                let sum = now
-                    .iter()
-                    .zip(before)
-                    .fold(T::zero(), |s, (a, b)| s + (*a - *b) * (*a - *b));
-                let d = (sum / T::of_usize(ns)).sqrt();
-                // a NaN must not pass for a small change (max skips NaN)
-                let d = if d.is_nan() { T::infinity() } else { d };
-                change = change.max(d);
-                if cycle > 2 {
-                    let level = now.iter().fold(T::zero(), |s, p| s + *p * *p);
-                    let rounding = T::of(1e3) * T::epsilon() * (level / T::of_usize(ns)).sqrt();
-                    far = far.max(distance_left(d, *last, rounding));
-                }
-                *last = d;
-            }
-            distance = (cycle > 2).then_some(far);
+            (change, distance) =
+                compare_cycles(&samples, &previous, ns, &mut last_changes, cycle > 2);
             let measured = match criterion.measure {
                 PeriodicMeasure::Change => change,
                 PeriodicMeasure::Distance => distance.unwrap_or(T::infinity()),
@@ -481,6 +458,39 @@ pub(crate) fn run_periodic<T: Real, R: Marching<T>>(
         distance: distance.map_or(f64::INFINITY, |d| d.as_f64()),
         tolerance: criterion.tolerance.as_f64(),
     })
+}
+
+/// The largest RMS change of the probes' pressures (`ns` samples each)
+/// between the cycle `now` and the one before, and, `with_distance`, the largest estimated distance from the
+/// periodic state; `last_changes` holds each probe's change of the cycle
+/// before and is updated.
+fn compare_cycles<T: Real>(
+    now: &[T],
+    before: &[T],
+    ns: usize,
+    last_changes: &mut [T],
+    with_distance: bool,
+) -> (T, Option<T>) {
+    let rms = |sum: T| (sum / T::of_usize(ns)).sqrt();
+    let mut change = T::zero();
+    let mut far = T::zero();
+    let probes = now.chunks_exact(ns).zip(before.chunks_exact(ns));
+    for ((now, before), last) in probes.zip(last_changes) {
+        let d = rms(now
+            .iter()
+            .zip(before)
+            .fold(T::zero(), |s, (a, b)| s + (*a - *b) * (*a - *b)));
+        // a NaN must not pass for a small change (max skips NaN)
+        let d = if d.is_nan() { T::infinity() } else { d };
+        change = change.max(d);
+        if with_distance {
+            let rounding =
+                T::of(1e3) * T::epsilon() * rms(now.iter().fold(T::zero(), |s, p| s + *p * *p));
+            far = far.max(distance_left(d, *last, rounding));
+        }
+        *last = d;
+    }
+    (change, with_distance.then_some(far))
 }
 
 /// The estimated distance from the periodic state after a cycle that
