@@ -1,14 +1,24 @@
 //! Boileau et al. (2015) benchmarks in SI units: the single pulse against
 //! linear wave theory (arrival at L/(2 c0), peak ρ c0 Q_peak/A0, viscous
-//! damping exp(-a x/c0) with a = K_R/(2 A0)), and the common carotid and
+//! damping exp(-a x/c0) with a = K_R/(2 A0)); the common carotid and
 //! upper thoracic aorta with their RCR outlets against the Windkessel's
-//! exact mean relation and mass conservation.
+//! exact mean relation and mass conservation; and the three cases with a
+//! 3D reference (CCA, UTA, aortic bifurcation) against it, by the paper's
+//! error measures, beside the six published 1D codes (the measures and the
+//! alignment checked first on the benchmark's own FVM results).
 
 #[path = "../examples/common/boileau.rs"]
 mod boileau;
+#[path = "../examples/common/boileau_reference.rs"]
+mod boileau_reference;
+
+use std::path::PathBuf;
 
 use bloodflow1d::prelude::*;
+use bloodflow1d::solver::TimeSeries;
+use bloodflow1d::solver::report::MMHG_PA;
 use boileau::Case;
+use boileau_reference::{Line, Reference, SiteRecords};
 
 /// Time and value of the pressure peak at the probe, refined by a parabola
 /// through the largest sample and its neighbours.
@@ -119,4 +129,151 @@ fn common_carotid_reaches_its_periodic_state() {
 #[test]
 fn upper_thoracic_aorta_reaches_its_periodic_state() {
     check_windkessel_case(boileau::UTA);
+}
+
+/// The copy of the benchmark's data that a clean clone has.
+fn reference_dir() -> PathBuf {
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/boileau2015"
+    ))
+}
+
+#[test]
+fn the_measures_reproduce_the_fvm_column_from_the_fvm_files() {
+    // the benchmark's FVM code's own results through our measures and the
+    // published alignment: a test of both, not of this crate's solver
+    let mut worst: f64 = 0.0;
+    let mut count = 0;
+    for reference in [
+        boileau_reference::CCA,
+        boileau_reference::UTA,
+        boileau_reference::IBIF,
+    ] {
+        let lines = boileau_reference::compare_fvm(&reference, &reference_dir()).unwrap();
+        for l in &lines {
+            let published = l.published[3];
+            eprintln!(
+                "{} {}: {:.4} (Table: {published:.2})",
+                reference.case, l.key, l.value
+            );
+            assert!(
+                (l.value - published).abs() <= 0.02,
+                "{} {}: {} against the FVM column's {published}",
+                reference.case,
+                l.key,
+                l.value
+            );
+            worst = worst.max((l.value - published).abs());
+            count += 1;
+        }
+    }
+    eprintln!("{count} measures, worst |difference| {worst:.4} points");
+    assert_eq!(count, 16 + 16 + 36);
+}
+
+/// The example's resolution and periodic tolerance (docs/validation.md §16:
+/// the measures at two resolutions, and at a ten times smaller tolerance,
+/// differ by less than 0.02 points).
+const DEGREE: usize = 2;
+const TOLERANCE_MMHG: f64 = 0.01;
+
+fn criterion() -> PeriodicCriterion<f64> {
+    PeriodicCriterion {
+        tolerance: TOLERANCE_MMHG * MMHG_PA,
+        ..PeriodicCriterion::default()
+    }
+}
+
+/// Every measure at most the largest of the six codes' plus 0.05 points.
+fn check_against_published(case: &str, lines: &[Line]) {
+    assert!(!lines.is_empty());
+    for l in lines {
+        eprintln!(
+            "{case} {}: {:.4} (six codes {:.2}-{:.2})",
+            l.key,
+            l.value,
+            l.published_min(),
+            l.published_max()
+        );
+    }
+    for l in lines {
+        assert!(
+            l.value <= l.published_max() + 0.05,
+            "{case} {}: {} above the six codes' largest {}",
+            l.key,
+            l.value,
+            l.published_max()
+        );
+    }
+}
+
+fn single_vessel_against_3d(case: Case, elements: usize, reference: Reference) {
+    let mut s = case
+        .solver(
+            ClassicalModel::new(case.vessel().unwrap()),
+            DEGREE,
+            elements,
+        )
+        .unwrap();
+    s.add_standard_probes(1).unwrap();
+    let report = s.run_periodic(criterion()).unwrap();
+    assert!(report.periodic_distance.unwrap() < TOLERANCE_MMHG * MMHG_PA);
+    // on by the phase, so that the aligned 3D cycle lies inside the record
+    let t = s.time();
+    s.advance_to(t + reference.phase).unwrap();
+    let records = SiteRecords {
+        sites: &["in", "mid", "out"],
+        probes: s.probes(),
+        diastolic_radius: &[case.radius; 3],
+    };
+    let (lines, _) = boileau_reference::compare(&reference, &reference_dir(), |site, q| {
+        records.series(site.name, q)
+    })
+    .unwrap();
+    assert_eq!(lines.len(), 16);
+    check_against_published(case.name, &lines);
+}
+
+#[test]
+fn common_carotid_within_the_six_codes_errors_against_3d() {
+    single_vessel_against_3d(boileau::CCA, 12, boileau_reference::CCA);
+}
+
+#[test]
+fn upper_thoracic_aorta_within_the_six_codes_errors_against_3d() {
+    single_vessel_against_3d(boileau::UTA, 24, boileau_reference::UTA);
+}
+
+#[test]
+fn aortic_bifurcation_within_the_six_codes_errors_against_3d() {
+    let (parent, daughter) = (boileau::IBIF_PARENT, boileau::IBIF_DAUGHTER);
+    let settings = boileau::BifurcationSettings {
+        degree: DEGREE,
+        elements: 6,
+        ..Default::default()
+    };
+    let mut net = boileau::bifurcation(parent, daughter, &settings).unwrap();
+    net.add_probe(0, "aorta_mid", parent.length / 2.0, 1)
+        .unwrap();
+    net.add_probe(0, "aorta_end", parent.length, 1).unwrap();
+    net.add_probe(1, "iliac_mid", daughter.length / 2.0, 1)
+        .unwrap();
+    let report = net.run_periodic(criterion()).unwrap();
+    assert!(report.periodic_distance.unwrap() < TOLERANCE_MMHG * MMHG_PA);
+    let reference = boileau_reference::IBIF;
+    let t = net.time();
+    net.advance_to(t + reference.phase).unwrap();
+    let probes: Vec<TimeSeries<f64>> = net.probes().to_vec();
+    let records = SiteRecords {
+        sites: &["aorta_mid", "aorta_end", "iliac_mid"],
+        probes: &probes,
+        diastolic_radius: &[parent.radius, parent.radius, daughter.radius],
+    };
+    let (lines, _) = boileau_reference::compare(&reference, &reference_dir(), |site, q| {
+        records.series(site.name, q)
+    })
+    .unwrap();
+    assert_eq!(lines.len(), 36);
+    check_against_published("ibif", &lines);
 }

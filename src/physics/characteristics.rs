@@ -69,7 +69,9 @@ fn rk4<T: Real>(x0: T, y0: T, x1: T, steps: usize, f: impl Fn(T, T) -> T) -> T {
 }
 
 /// Follows the integral curve of r = (1, λ_family) from `start` to Q = q
-/// (dA/dQ = 1/λ).
+/// (dA/dQ = 1/λ): where the model has the curve in closed form
+/// ([`Model::integral_curve`]), Newton's method for the area at which its
+/// flow is q (dQ/dA = λ along the curve), else RK4 over Q.
 pub fn curve_to_flow<T: Real, M: Model<T>>(
     model: &M,
     family: usize,
@@ -77,6 +79,19 @@ pub fn curve_to_flow<T: Real, M: Model<T>>(
     q: T,
     p: &M::Point,
 ) -> State<T> {
+    if model.integral_curve(family, start, start[0], p).is_some() {
+        let on_curve = solve_on_curve(
+            model,
+            family,
+            start,
+            p,
+            |u| u[1] - q,
+            |u| eigenvalue(model, family, u[0], u[1], p),
+        );
+        if let Some(u) = on_curve {
+            return State::new(u[0], q);
+        }
+    }
     let a = rk4(start[1], start[0], q, CURVE_STEPS, |q, a| {
         T::one() / eigenvalue(model, family, a, q, p)
     });
@@ -157,8 +172,10 @@ mod tests {
     use crate::physics::vessel::Vessel;
     use crate::physics::wall::SqrtAreaWall;
 
-    #[test]
-    fn the_closed_form_curve_matches_a_fine_numerical_integration() {
+    type TestModel = ClassicalModel<f64, Uniform<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
+
+    /// A model with closed-form curves: α = 1 with the square-root law.
+    fn closed_form_model() -> TestModel {
         let closure = PowerLawProfile::from_gamma(9.0)
             .unwrap()
             .with_momentum_coefficient(1.0)
@@ -170,7 +187,46 @@ mod tests {
             Fluid::with_dynamic_viscosity(1060.0, 4e-3).unwrap(),
         )
         .unwrap();
-        let model = ClassicalModel::new(vessel);
+        ClassicalModel::new(vessel)
+    }
+
+    #[test]
+    fn the_flow_on_the_closed_form_curve_matches_a_fine_numerical_integration() {
+        let model = closed_form_model();
+        let p = model.point(0.05);
+        let a0 = model.reference_area(&p);
+        let c0 = model.eigenvalues(&State::new(a0, 0.0), &p)[1];
+        let start = State::new(1.05 * a0, 3e-5);
+        for family in [0, 1] {
+            for dq in [-0.3, -1e-4, 1e-4, 0.3] {
+                let q = start[1] + dq * a0 * c0;
+                let u = curve_to_flow(&model, family, &start, q, &p);
+                // an independent RK4 integration of dA/dQ = 1/λ with 20000 steps
+                let n = 20000;
+                let h = (q - start[1]) / n as f64;
+                let (mut y, mut a) = (start[1], start[0]);
+                let f = |q: f64, a: f64| 1.0 / model.eigenvalues(&State::new(a, q), &p)[family];
+                for _ in 0..n {
+                    let k1 = f(y, a);
+                    let k2 = f(y + 0.5 * h, a + 0.5 * h * k1);
+                    let k3 = f(y + 0.5 * h, a + 0.5 * h * k2);
+                    let k4 = f(y + h, a + h * k3);
+                    a += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+                    y += h;
+                }
+                assert_eq!(u[1], q);
+                assert!(
+                    (u[0] - a).abs() < 1e-12 * a0,
+                    "family {family}, dQ = {dq} A0 c0: {} vs {a}",
+                    u[0]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_closed_form_curve_matches_a_fine_numerical_integration() {
+        let model = closed_form_model();
         let p = model.point(0.05);
         let a0 = model.reference_area(&p);
         let start = State::new(1.05 * a0, 3e-5);
