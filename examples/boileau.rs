@@ -124,7 +124,9 @@ fn parse() -> Result<Options, String> {
     let mut given = Vec::new();
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
-        given.push(a.clone());
+        if a.starts_with("--") {
+            given.push(a.clone());
+        }
         let mut value = || args.next().ok_or(format!("{a} needs a value"));
         match a.as_str() {
             "--case" => {
@@ -183,10 +185,16 @@ fn parse() -> Result<Options, String> {
         "--compare-3d",
     ];
     match o.case.as_str() {
-        "pulse" => refuse(
-            &periodic_flags,
-            "does not apply to the pulse (no cycles, no 3D reference)",
-        )?,
+        "pulse" => {
+            refuse(
+                &periodic_flags,
+                "does not apply to the pulse (no cycles, no 3D reference)",
+            )?;
+            refuse(
+                &["--printed-pd", "--zeta"],
+                "does not apply to the pulse (p_d = 0, no viscosity)",
+            )?;
+        }
         "uta" => refuse(
             &["--printed-pd"],
             "does not apply to the uta (the table prints no p_d)",
@@ -198,6 +206,9 @@ fn parse() -> Result<Options, String> {
             &["--static-pressure"],
             "applies to ibif only (the junction)",
         )?;
+    }
+    if given.iter().any(|g| g == "--no-compare") {
+        refuse(&["--compare-3d"], "contradicts --no-compare")?;
     }
     if o.openbf {
         refuse(
@@ -370,22 +381,30 @@ fn run_openbf(o: &Options) -> Result<Outcome, Box<dyn std::error::Error>> {
     if o.from_steady {
         model.settle(&mut net, &SteadySolver::default())?;
     }
+    // dr from the radius that openBF's own tube law, p = (4/3)(E h0/R0)(R/R0 - 1),
+    // gives at the benchmark's p_d
+    let radius_at_pd = |k: usize| {
+        let v = &model.vessels[k];
+        let h0 = v.wall_thickness.expect("the benchmark's files give h0");
+        let r0 = v.inlet_radius;
+        r0 * (1.0 + first.diastolic_pressure * r0 / (4.0 / 3.0 * v.young_modulus * h0))
+    };
     let (sites, radii) = if o.case == "ibif" {
         let (l0, l1) = (net.model(0).length(), net.model(1).length());
         net.add_probe(0, "aorta_mid", l0 / 2.0, 1)?;
         net.add_probe(0, "aorta_end", l0, 1)?;
         net.add_probe(1, "iliac_mid", l1 / 2.0, 1)?;
-        let d = boileau::IBIF_DAUGHTER.radius;
+        let (parent, daughter) = (radius_at_pd(0), radius_at_pd(1));
         (
             vec!["aorta_mid", "aorta_end", "iliac_mid"],
-            vec![first.radius, first.radius, d],
+            vec![parent, parent, daughter],
         )
     } else {
         let l = net.model(0).length();
         for (name, z) in [("in", 0.0), ("mid", l / 2.0), ("out", l)] {
             net.add_probe(0, name, z, 1)?;
         }
-        (vec!["in", "mid", "out"], vec![first.radius; 3])
+        (vec!["in", "mid", "out"], vec![radius_at_pd(0); 3])
     };
     let mut progress = ProgressPrinter::new(
         format!("boileau {} (openBF file)", o.case),

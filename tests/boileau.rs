@@ -185,7 +185,9 @@ fn criterion() -> PeriodicCriterion<f64> {
     }
 }
 
-/// Every measure at most the largest of the six codes' plus 0.05 points.
+/// Every measure, rounded to the tables' two decimals, at most the largest
+/// of the six codes' (0.005 points over it at most; the issue's bound was
+/// 0.05).
 fn check_against_published(case: &str, lines: &[Line]) {
     assert!(!lines.is_empty());
     for l in lines {
@@ -199,7 +201,7 @@ fn check_against_published(case: &str, lines: &[Line]) {
     }
     for l in lines {
         assert!(
-            l.value <= l.published_max() + 0.05,
+            l.value <= l.published_max() + 0.005,
             "{case} {}: {} above the six codes' largest {}",
             l.key,
             l.value,
@@ -276,4 +278,54 @@ fn aortic_bifurcation_within_the_six_codes_errors_against_3d() {
     .unwrap();
     assert_eq!(lines.len(), 36);
     check_against_published("ibif", &lines);
+}
+
+/// The RMS difference of the CCA's pressure difference dP from the
+/// benchmark's FVM results over the aligned cycle, per cent, for `case`.
+fn cca_dp_against_fvm(case: Case) -> f64 {
+    let reference = boileau_reference::CCA;
+    let mut s = case
+        .solver(ClassicalModel::new(case.vessel().unwrap()), DEGREE, 12)
+        .unwrap();
+    s.add_standard_probes(1).unwrap();
+    s.run_periodic(criterion()).unwrap();
+    let t = s.time();
+    s.advance_to(t + reference.phase).unwrap();
+    let records = SiteRecords {
+        sites: &["in", "mid", "out"],
+        probes: s.probes(),
+        diastolic_radius: &[case.radius; 3],
+    };
+    let (_, cycles) = boileau_reference::compare(&reference, &reference_dir(), |site, q| {
+        records.series(site.name, q)
+    })
+    .unwrap();
+    let dp = cycles
+        .iter()
+        .find(|c| c.quantity == boileau_reference::Quantity3d::Dp)
+        .unwrap();
+    boileau_reference::errors(dp.quantity, &dp.ours, dp.fvm.as_ref().unwrap())[0]
+}
+
+#[test]
+fn the_benchmark_ran_the_cca_with_alpha_one_and_poiseuille_friction() {
+    // the evidence for the case's alpha = 1 and zeta = 2 (docs/validation.md
+    // §16): the FVM code's pressure difference along the vessel is matched
+    // with them and missed with the profile's alpha or zeta = 9
+    let ours = cca_dp_against_fvm(boileau::CCA);
+    let profile_alpha = cca_dp_against_fvm(Case {
+        alpha: None,
+        ..boileau::CCA
+    });
+    let zeta_9 = cca_dp_against_fvm(Case {
+        zeta: 9.0,
+        ..boileau::CCA
+    });
+    eprintln!(
+        "CCA dP against the FVM, RMS %: alpha = 1, zeta = 2: {ours:.3}; alpha = 4/3: \
+         {profile_alpha:.3}; zeta = 9: {zeta_9:.3}"
+    );
+    assert!(ours < 0.2, "{ours}");
+    assert!(profile_alpha > 1.0, "{profile_alpha}");
+    assert!(zeta_9 > 1.0, "{zeta_9}");
 }

@@ -461,8 +461,13 @@ pub fn compare(
     for site in reference.sites {
         let rows = reference.read_3d(dir, site)?;
         let tau = column(&rows, 0);
-        // the FVM's results are optional: they only accompany the figures
-        let fvm = reference.read_fvm(dir, site).ok();
+        // the FVM's results are optional (they accompany the figures), but
+        // a file that is there must be readable
+        let fvm_file = reference.file(dir, "FVM", site);
+        let fvm = match fvm_file.is_file() {
+            true => Some(read_table(&fvm_file)?),
+            false => None,
+        };
         let suffix = if site.name.is_empty() {
             String::new()
         } else {

@@ -80,6 +80,10 @@ pub fn curve_to_flow<T: Real, M: Model<T>>(
     p: &M::Point,
 ) -> State<T> {
     if model.integral_curve(family, start, start[0], p).is_some() {
+        // Q(A) is monotone and convex (concave) along the λ+ (λ-) curve, so
+        // Newton from the subsonic start reaches the subsonic state of flow
+        // q if there is one; if it fails there is none, and the area is NaN
+        // (the caller's admissibility check names the end)
         let on_curve = solve_on_curve(
             model,
             family,
@@ -88,9 +92,7 @@ pub fn curve_to_flow<T: Real, M: Model<T>>(
             |u| u[1] - q,
             |u| eigenvalue(model, family, u[0], u[1], p),
         );
-        if let Some(u) = on_curve {
-            return State::new(u[0], q);
-        }
+        return State::new(on_curve.map_or(T::nan(), |u| u[0]), q);
     }
     let a = rk4(start[1], start[0], q, CURVE_STEPS, |q, a| {
         T::one() / eigenvalue(model, family, a, q, p)
@@ -222,6 +224,26 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn a_flow_no_subsonic_state_carries_has_no_area() {
+        let model = closed_form_model();
+        let p = model.point(0.05);
+        let a0 = model.reference_area(&p);
+        let c0 = model.eigenvalues(&State::new(a0, 0.0), &p)[1];
+        let start = State::new(a0, 0.0);
+        // from rest along the λ+ curve Q = 4 A0 c0 x (x^(1/4) - 1), x = A/A0,
+        // whose minimum, at the sonic state x = (4/5)^4, is -0.328 A0 c0: a
+        // flow of -A0 c0 is out of reach, as is A0 c0 along the λ- curve
+        for (family, q) in [(1, -a0 * c0), (0, a0 * c0)] {
+            let u = curve_to_flow(&model, family, &start, q, &p);
+            assert!(u[0].is_nan(), "family {family}: A = {}", u[0]);
+            assert_eq!(u[1], q);
+        }
+        // a flow within reach has an area
+        let u = curve_to_flow(&model, 1, &start, -0.1 * a0 * c0, &p);
+        assert!(u[0] > 0.0 && u[0] < a0);
     }
 
     #[test]
