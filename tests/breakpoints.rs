@@ -365,7 +365,7 @@ fn newton_through_steps_equals_a_network_of_joined_vessels() {
             net.join([w[0].outlet(), w[1].inlet()]);
         }
         let mut network = net.build().unwrap();
-        let network_report = SteadySolver::default().solve_network(&mut network).unwrap();
+        let network_report = SteadySolver::default().solve(&mut network).unwrap();
         let starts = [0.0, 2.0, 4.0, 7.0];
         let network_pressure = |z: f64| {
             let k = starts.iter().rposition(|&s| s <= z).unwrap().min(3);

@@ -4,7 +4,10 @@
 
 mod network_common;
 
+use bloodflow1d::error::NumericsError;
 use bloodflow1d::network::{JunctionCoupling, PressureContinuity};
+use bloodflow1d::numerics::newton::NewtonWorkspace;
+use bloodflow1d::numerics::time::StageHook;
 use bloodflow1d::prelude::*;
 use bloodflow1d::solver::network::{NetworkBuilder, NetworkSolver, VesselId};
 use network_common::{Classical, boundary_inflow, junction_imbalance, sv_vessel, total_volume};
@@ -41,7 +44,7 @@ fn sv_bifurcation(
         ..Default::default()
     });
     let mut solver = net.build().unwrap();
-    let report = SteadySolver::default().solve_network(&mut solver).unwrap();
+    let report = SteadySolver::default().solve(&mut solver).unwrap();
     eprintln!(
         "{continuity:?}: Newton {} iterations, residual {:e}, {:?}",
         report.iterations, report.residual, report.wall
@@ -351,7 +354,7 @@ fn an_extended_stenosis_inside_a_classical_network_matches_the_single_vessel() {
     );
     net.join([a.outlet(), b.inlet()]);
     let mut network = net.build().unwrap();
-    SteadySolver::default().solve_network(&mut network).unwrap();
+    SteadySolver::default().solve(&mut network).unwrap();
     let p_in = network.evaluate(a.0, 0.0).unwrap().pressure;
     let p_end = network.evaluate(a.0, 6.0).unwrap().pressure;
     let p_next = network.evaluate(b.0, 0.0).unwrap().pressure;
@@ -477,4 +480,268 @@ fn the_network_builder_refuses_incomplete_or_contradictory_networks() {
     );
     let twice = build(false, true, true).unwrap();
     assert!(twice.contains("two vessels are named `seg0`"), "{twice}");
+}
+
+/// The sv bifurcation with resistance outlets `r` to p = 0 and a steady
+/// inflow, from rest (no solve).
+fn sv_bifurcation_with_resistances(
+    inflow: f64,
+    r: f64,
+) -> (NetworkSolver<f64, Classical>, [VesselId; 3]) {
+    let mut net = NetworkBuilder::new();
+    let seg0 = net.add_vessel(
+        "seg0",
+        SolverBuilder::new(sv_vessel(8.6, 2.32352192659501))
+            .elements(4)
+            .inlet(BoundaryCondition::flow(inflow)),
+    );
+    let mut daughter = |name| {
+        net.add_vessel(
+            name,
+            SolverBuilder::new(sv_vessel(8.5, 1.13097335529233))
+                .elements(4)
+                .outlet(Resistance::new(r, 0.0).unwrap()),
+        )
+    };
+    let (seg1, seg2) = (daughter("seg1"), daughter("seg2"));
+    net.join([seg0.outlet(), seg1.inlet(), seg2.inlet()]);
+    (net.build().unwrap(), [seg0, seg1, seg2])
+}
+
+/// openBF's aortic bifurcation (as [`ibif`]) with a steady inflow `q` and
+/// resistance outlets `r` to p = 0, on 4 P2 elements a vessel.
+fn soft_bifurcation(q: f64, r: f64) -> (NetworkSolver<f64, Tapered>, [VesselId; 3]) {
+    let vessel = |l: f64, r0: f64, e: f64, h0: f64| {
+        let wall = SqrtAreaWall::thin_shell(h0, e, 0.5, r0, 0.0).unwrap();
+        let fluid = Fluid::with_dynamic_viscosity(1060.0, 4.0e-3).unwrap();
+        let closure = PowerLawProfile::from_gamma(9.0).unwrap();
+        ClassicalModel::new(
+            Vessel::new(Uniform::new(l, r0).unwrap(), wall, closure, fluid).unwrap(),
+        )
+    };
+    let mut net = NetworkBuilder::new();
+    let parent = net.add_vessel(
+        "parent",
+        SolverBuilder::new(vessel(8.6e-2, 0.7581e-2, 500.0e3, 0.9e-3))
+            .elements(4)
+            .inlet(BoundaryCondition::flow(q)),
+    );
+    let mut daughter = |name| {
+        net.add_vessel(
+            name,
+            SolverBuilder::new(vessel(8.5e-2, 0.5492e-2, 700.0e3, 0.68e-3))
+                .elements(4)
+                .outlet(Resistance::new(r, 0.0).unwrap()),
+        )
+    };
+    let (d1, d2) = (daughter("d1"), daughter("d2"));
+    net.join([parent.outlet(), d1.inlet(), d2.inlet()]);
+    (net.build().unwrap(), [parent, d1, d2])
+}
+
+/// Every run mode of one vessel works on a network: marching to the steady
+/// state (checked against the exact outlet law p = R Q/2 of each daughter
+/// and against Newton's solution of the same equations), Newton with a
+/// kept workspace, samples.
+#[test]
+fn a_network_runs_to_its_steady_state_and_keeps_a_newton_workspace() {
+    // about the daughters' characteristic impedance, so that waves leave
+    let (q, r) = (8.0e-6, 8.0e7);
+    let (mut marched, [_, seg1, seg2]) = soft_bifurcation(q, r);
+    let report = marched
+        .run_to_steady(SteadyCriterion {
+            tolerance: 1e-9,
+            max_time: 5.0,
+        })
+        .unwrap();
+    let (mut solved, _) = soft_bifurcation(q, r);
+    let mut workspace = NewtonWorkspace::new();
+    SteadySolver::default()
+        .solve_with(&mut solved, &mut workspace)
+        .unwrap();
+    for d in [seg1, seg2] {
+        let out = marched.end_sample(d.0, Side::Right).unwrap();
+        eprintln!(
+            "marched {} steps to t = {:.3}: daughter outlet Q = {:.6}, p = {:.4} (R Q/2 = {:.4})",
+            report.steps,
+            report.t,
+            out.flow,
+            out.pressure,
+            r * q / 2.0
+        );
+        assert!((out.flow / (q / 2.0) - 1.0).abs() < 1e-6);
+        assert!((out.pressure / (r * q / 2.0) - 1.0).abs() < 1e-6);
+    }
+    let (pm, pn) = (
+        marched.evaluate(0, 0.0).unwrap().pressure,
+        solved.evaluate(0, 0.0).unwrap().pressure,
+    );
+    assert!((pm / pn - 1.0).abs() < 1e-6, "{pm} vs {pn}");
+    // the same pattern again: the analysis is reused
+    let (mut again, _) = soft_bifurcation(1.1 * q, r);
+    SteadySolver::default()
+        .solve_with(&mut again, &mut workspace)
+        .unwrap();
+    assert_eq!(workspace.analyses(), 1);
+    let p_again = again.evaluate(0, 0.0).unwrap().pressure;
+    assert!(p_again > pn);
+    // samples of every vessel, ends included
+    let samples = solved.sample(1, 5).unwrap();
+    assert_eq!(samples.len(), 5);
+    assert_eq!(samples[4], solved.evaluate(1, 8.5e-2).unwrap());
+    assert!(solved.sample(3, 5).is_err());
+    assert!(solved.vessel(3).is_err());
+}
+
+/// Counts stages.
+struct Stages(std::sync::Arc<std::sync::atomic::AtomicUsize>);
+
+impl StageHook<f64> for Stages {
+    fn after_stage(&mut self, _t: f64, _u: &mut [f64]) -> Result<(), NumericsError> {
+        self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        Ok(())
+    }
+}
+
+#[test]
+fn stage_hooks_run_on_a_network_and_multirate_refuses_them() {
+    let (mut net, _) = sv_bifurcation_with_resistances(7.985, 1000.0);
+    let count = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    net.set_stage_hook(Box::new(Stages(count.clone()))).unwrap();
+    net.advance_steps(10).unwrap();
+    // SSP-RK3: three stages a step
+    assert_eq!(count.load(std::sync::atomic::Ordering::Relaxed), 30);
+    let mut multirate = {
+        let mut b = NetworkBuilder::new();
+        let a = b.add_vessel(
+            "a",
+            SolverBuilder::new(sv_vessel(8.6, 2.32352192659501))
+                .elements(2)
+                .inlet(BoundaryCondition::flow(1.0)),
+        );
+        let c = b.add_vessel(
+            "c",
+            SolverBuilder::new(sv_vessel(8.5, 1.13097335529233))
+                .elements(2)
+                .outlet(Resistance::new(1000.0, 0.0).unwrap()),
+        );
+        b.join([a.outlet(), c.inlet()]);
+        b.time_stepping(bloodflow1d::solver::network::TimeStepping::Multirate { max_levels: 2 });
+        b.build().unwrap()
+    };
+    let e = multirate
+        .set_stage_hook(Box::new(Stages(count.clone())))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("does not run stage hooks"), "{e}");
+}
+
+#[test]
+fn a_vessel_run_setting_inside_a_network_is_refused() {
+    for (setting, b) in [
+        (
+            "cfl",
+            SolverBuilder::new(sv_vessel(8.5, 1.13097335529233)).cfl(0.3),
+        ),
+        (
+            "fixed_time_step",
+            SolverBuilder::new(sv_vessel(8.5, 1.13097335529233)).fixed_time_step(1e-5),
+        ),
+        (
+            "time_stepper",
+            SolverBuilder::new(sv_vessel(8.5, 1.13097335529233)).time_stepper(SspRk2),
+        ),
+    ] {
+        let mut net = NetworkBuilder::new();
+        let a = net.add_vessel(
+            "a",
+            SolverBuilder::new(sv_vessel(8.6, 2.32352192659501))
+                .elements(2)
+                .inlet(BoundaryCondition::flow(1.0)),
+        );
+        let c = net.add_vessel(
+            "c",
+            b.elements(2).outlet(Resistance::new(1000.0, 0.0).unwrap()),
+        );
+        net.join([a.outlet(), c.inlet()]);
+        let e = net.build().err().expect("refused").to_string();
+        assert!(e.contains("vessel `c`") && e.contains(setting), "{e}");
+    }
+}
+
+/// The radial field of one vessel of openBF's `ibif.yaml` during systole:
+/// the closure's axial profile, u_r = 0 on the axis, and at the wall the
+/// radial velocity of the flow's divergence equals the wall's velocity
+/// from the time derivative (the 1D mass equation), up to the scheme's
+/// pointwise residual.
+#[cfg(feature = "serde")]
+#[test]
+fn the_radial_field_of_a_vessel_of_a_network() {
+    use bloodflow1d::io::openbf::{OpenBfModel, OpenBfOptions, Strictness};
+    use bloodflow1d::radial::{FlowDivergence, KinematicReconstruction, RadialField};
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/openbf/ibif.yaml");
+    let model = OpenBfModel::read(path, Strictness::Strict).unwrap();
+    let options = OpenBfOptions {
+        element_length: 0.01,
+        ..OpenBfOptions::default()
+    };
+    let mut net = model.network(&options).unwrap().build().unwrap();
+    net.advance_to(0.2).unwrap();
+    let d1 = net.vessel_index("d1").unwrap();
+    let z: Vec<f64> = (1..8).map(|k| 0.085 * k as f64 / 8.0).collect();
+    let sections = net.sections(d1, &z).unwrap();
+    let pressure: Vec<f64> = z
+        .iter()
+        .map(|&z| net.evaluate(d1, z).unwrap().pressure)
+        .collect();
+    // openBF's gamma_profile 9 with its alpha = 1 in the flux: the profile's shape
+    let closure = PowerLawProfile::from_gamma(9.0).unwrap();
+    let recon = KinematicReconstruction::new(closure).with_divergence(FlowDivergence::Solution);
+    let nr = 9;
+    let field = RadialField::from_sections(&recon, &sections, &pressure, nr).unwrap();
+    let wall_speed = sections
+        .iter()
+        .map(|s| s.wall_velocity().abs())
+        .fold(0.0, f64::max);
+    assert!(wall_speed > 0.0);
+    let mut worst: f64 = 0.0;
+    for (i, s) in sections.iter().enumerate() {
+        let e = net.evaluate(d1, s.z).unwrap();
+        assert_eq!((s.area, s.flow), (e.area, e.flow));
+        let axis = field.axial[i * nr];
+        assert!((axis - e.velocity * 11.0 / 9.0).abs() < 1e-12 * e.velocity.abs().max(1e-3));
+        assert_eq!(field.radial[i * nr], 0.0);
+        worst = worst.max((field.radial[i * nr + nr - 1] - s.wall_velocity()).abs());
+    }
+    eprintln!(
+        "d1 at t = 0.2 s: wall velocity up to {wall_speed:.3e} m/s, u_r(R) - dR/dt up to \
+         {worst:.3e}"
+    );
+    assert!(worst < 0.01 * wall_speed, "{worst} against {wall_speed}");
+}
+
+/// `Sweep::steady` over networks: 100 inflows into the sv bifurcation with
+/// resistance outlets; each daughter carries half the inflow at p = R Q/2.
+#[test]
+fn a_sweep_of_networks() {
+    use bloodflow1d::solver::sweep::Sweep;
+    let inflows: Vec<f64> = (0..100).map(|k| 2.0 + 0.1 * k as f64).collect();
+    let r = 1000.0;
+    let results = Sweep::new()
+        .threads(2)
+        .steady(
+            &inflows,
+            |&q| Ok(sv_bifurcation_with_resistances(q, r).0),
+            |&q, net, _| {
+                let out = net.end_sample(1, Side::Right)?;
+                Ok((q, out.flow, out.pressure))
+            },
+        )
+        .unwrap();
+    assert_eq!(results.len(), 100);
+    for result in results {
+        let (q, flow, p) = result.unwrap();
+        assert!((flow / (q / 2.0) - 1.0).abs() < 1e-8, "{q}: {flow}");
+        assert!((p / (r * q / 2.0) - 1.0).abs() < 1e-8, "{q}: {p}");
+    }
 }

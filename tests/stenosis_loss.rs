@@ -92,7 +92,7 @@ fn sv_one_d_solver_tube_stenosis_matches_its_analytic_inlet_pressure() {
     net.join([seg0.outlet(), seg1.inlet()]);
     net.join([seg1.outlet(), seg2.inlet()]);
     let mut solver = net.build().unwrap();
-    let report = SteadySolver::default().solve_network(&mut solver).unwrap();
+    let report = SteadySolver::default().solve(&mut solver).unwrap();
     let p_in = solver.evaluate(seg0.0, 0.0).unwrap().pressure;
     let p_out = solver.evaluate(seg2.0, 10.0).unwrap().pressure;
     // the drop across seg1 itself, static pressure just inside its ends
@@ -139,7 +139,7 @@ fn the_lumped_element_reproduces_tube_stenosis_r() {
             2,
         );
         let mut solver = net.build().unwrap();
-        let report = SteadySolver::default().solve_network(&mut solver).unwrap();
+        let report = SteadySolver::default().solve(&mut solver).unwrap();
         let p_in = solver.evaluate(seg0.0, 0.0).unwrap().pressure;
         let q = solver.element_flow(0).unwrap();
         eprintln!(
@@ -193,7 +193,7 @@ fn the_lumped_element_carries_its_inertance_through_the_stages() {
         1,
     );
     let mut solver = net.build().unwrap();
-    SteadySolver::default().solve_network(&mut solver).unwrap();
+    SteadySolver::default().solve(&mut solver).unwrap();
     let v0 = network_common::total_volume(&solver);
     let in0 = network_common::boundary_inflow(&solver);
     let total = |s: &bloodflow1d::solver::network::NetworkSolver<f64, Classical>, i, z| {
@@ -296,7 +296,7 @@ fn a_quasi_steady_element_reports_the_flow_of_the_current_state() {
         1,
     );
     let mut solver = net.build().unwrap();
-    SteadySolver::default().solve_network(&mut solver).unwrap();
+    SteadySolver::default().solve(&mut solver).unwrap();
     assert!((solver.element_flow(0).unwrap() / 100.0 - 1.0).abs() < 1e-10);
     solver.advance_to(0.1).unwrap();
     let q = solver.element_flow(0).unwrap();

@@ -397,7 +397,7 @@ impl NetworkSolver {
         max_iterations: Option<usize>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let newton = newton(tolerance, max_iterations).py()?;
-        let r = self.with(py, |s| each_net!(s, s => newton.solve_network(s)))?;
+        let r = self.with(py, |s| each_net!(s, s => newton.solve(s)))?;
         newton_report(py, &r)
     }
 

@@ -41,7 +41,10 @@ use crate::numerics::flux::NumericalFlux;
 use crate::numerics::law::State;
 use crate::numerics::semidiscretization::FLUX_INTEGRALS;
 use crate::numerics::source::SourceDiscretization;
-use crate::numerics::time::{NoHook, RungeKutta, SemiDiscretization, ShuOsherTableau};
+use crate::numerics::time::{
+    NoHook, RungeKutta, SemiDiscretization, ShuOsherTableau, StageHook, StepTaken, TimeStep,
+    TimeStepper,
+};
 use crate::physics::model::Model;
 
 /// The multirate stepper's settings and working storage.
@@ -430,5 +433,70 @@ where
     }
     fn stable_time_step(&self, cfl: T, max_speed: T) -> T {
         self.net.stable_time_step(cfl, max_speed)
+    }
+}
+
+/// Multirate stepping as a [`TimeStepper`] of a network: the step rule
+/// must be a CFL number (each vessel's step comes from its own stable
+/// step); stage hooks are not run (the levels' stages are not the
+/// network's).
+impl<T, M, F, S> TimeStepper<T, NetworkSemidiscretization<T, M, F, S>> for Multirate<T>
+where
+    T: Real,
+    M: Model<T>,
+    F: NumericalFlux<T, M>,
+    S: SourceDiscretization<T, M>,
+{
+    fn name(&self) -> String {
+        format!(
+            "multirate {} ({} levels)",
+            self.rk.tableau().name,
+            self.max_levels
+        )
+    }
+    fn tableau(&self) -> &ShuOsherTableau<T> {
+        self.rk.tableau()
+    }
+    fn step(
+        &mut self,
+        net: &mut NetworkSemidiscretization<T, M, F, S>,
+        t: T,
+        u: &mut [T],
+        rule: TimeStep<T>,
+        max_dt: Option<T>,
+        _hook: &mut dyn StageHook<T>,
+    ) -> Result<StepTaken<T>, NumericsError> {
+        let TimeStep::Cfl(cfl) = rule else {
+            return Err(NumericsError::InvalidTimeStep {
+                t: t.as_f64(),
+                dt: f64::NAN,
+                max_speed: f64::NAN,
+            });
+        };
+        let step = Multirate::step(self, net, t, u, cfl, max_dt)?;
+        Ok(StepTaken {
+            dt: step.dt,
+            speed: step.speed,
+        })
+    }
+    fn resize(&mut self, len: usize) {
+        Multirate::resize(self, len);
+    }
+    fn forget_history(&mut self) {
+        Multirate::forget_history(self);
+    }
+    fn accepts(&self, rule: TimeStep<T>) -> Result<(), String> {
+        match rule {
+            TimeStep::Cfl(_) => Ok(()),
+            TimeStep::Fixed(_) => Err("multirate stepping chooses its steps from the CFL \
+                 condition; it cannot take a fixed time step"
+                .into()),
+        }
+    }
+    fn runs_stage_hooks(&self) -> bool {
+        false
+    }
+    fn as_any(&self) -> &dyn core::any::Any {
+        self
     }
 }

@@ -189,6 +189,17 @@ impl Topology {
         &self.junctions
     }
 
+    /// The ends that meet at junction `j`, with the vessels named by
+    /// `names`: `parent outlet, d1 inlet, ...` (panics if `j` is not a
+    /// junction index).
+    pub fn junction_label(&self, j: usize, names: &[String]) -> String {
+        self.junctions[j]
+            .iter()
+            .map(|e| format!("{} {}", names[e.vessel], e.side.name()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
     /// What lies beyond an end.
     pub fn role(&self, end: VesselEnd) -> EndRole {
         self.roles[end.vessel][end.side as usize]

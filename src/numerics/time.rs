@@ -118,32 +118,115 @@ impl<T: Real> TimeLoop<T> {
         max_dt: Option<T>,
         hook: &mut dyn StageHook<T>,
     ) -> Result<T, NumericsError> {
-        let (rule, t) = (self.rule, self.t);
-        let choose = |s: T, sd: &S| {
-            let dt = match rule {
-                TimeStep::Cfl(c) => sd.stable_time_step(c, s),
-                TimeStep::Fixed(dt) => dt,
-            };
-            let dt = match max_dt {
-                Some(m) if m < dt => m,
-                _ => dt,
-            };
-            if dt > T::zero() && dt.is_finite() {
-                Ok(dt)
-            } else {
-                Err(NumericsError::InvalidTimeStep {
-                    t: t.as_f64(),
-                    dt: dt.as_f64(),
-                    max_speed: s.as_f64(),
-                })
-            }
-        };
-        let (dt, speed) = self.rk.step(sd, t, u, choose, hook)?;
-        self.t += dt;
-        self.steps += 1;
-        self.last_dt = dt;
-        self.last_speed = speed;
+        let taken = self.rk.advance(sd, self.t, u, self.rule, max_dt, hook)?;
+        self.record_step(taken.dt, taken.speed);
+        Ok(taken.dt)
+    }
+}
+
+/// The step that the rule gives for the largest wave speed `speed` of the
+/// state at time t, no longer than `max_dt`: a positive, finite dt or an
+/// [`NumericsError::InvalidTimeStep`].
+pub fn step_by_rule<T: Real, S: SemiDiscretization<T>>(
+    rule: TimeStep<T>,
+    sd: &S,
+    t: T,
+    speed: T,
+    max_dt: Option<T>,
+) -> Result<T, NumericsError> {
+    let dt = match rule {
+        TimeStep::Cfl(c) => sd.stable_time_step(c, speed),
+        TimeStep::Fixed(dt) => dt,
+    };
+    let dt = match max_dt {
+        Some(m) if m < dt => m,
+        _ => dt,
+    };
+    if dt > T::zero() && dt.is_finite() {
         Ok(dt)
+    } else {
+        Err(NumericsError::InvalidTimeStep {
+            t: t.as_f64(),
+            dt: dt.as_f64(),
+            max_speed: speed.as_f64(),
+        })
+    }
+}
+
+/// What one step took: its length and the largest wave speed at its start.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepTaken<T> {
+    /// The step dt.
+    pub dt: T,
+    /// The largest wave speed at the step's start.
+    pub speed: T,
+}
+
+/// A time integrator of a semi-discretisation `D`: one step at a time,
+/// with the step chosen by a [`TimeStep`] rule. The explicit Runge–Kutta
+/// schemes ([`RungeKutta`], any [`ShuOsherTableau`]) work on every
+/// semi-discretisation; other steppers (multirate stepping of a network,
+/// [`crate::network::multirate::Multirate`]) on the kind they are made for.
+/// A stepper may keep history between steps; [`TimeStepper::forget_history`]
+/// drops it when the state is replaced from outside.
+pub trait TimeStepper<T: Real, D>: Send {
+    /// The stepper's name (`ssp-rk3`, `multirate ssp-rk3`, ...).
+    fn name(&self) -> String;
+    /// The Runge–Kutta scheme it applies.
+    fn tableau(&self) -> &ShuOsherTableau<T>;
+    /// One step of `sd` from (t, u) by `rule`, no longer than `max_dt`.
+    /// `u` is left as it was if the step fails.
+    fn step(
+        &mut self,
+        sd: &mut D,
+        t: T,
+        u: &mut [T],
+        rule: TimeStep<T>,
+        max_dt: Option<T>,
+        hook: &mut dyn StageHook<T>,
+    ) -> Result<StepTaken<T>, NumericsError>;
+    /// Lays the working storage out for states of `len` unknowns.
+    fn resize(&mut self, len: usize);
+    /// Drops what the stepper remembers of earlier steps (after the state
+    /// was replaced from outside).
+    fn forget_history(&mut self) {}
+    /// Whether a rule is one the stepper can follow (the default: any).
+    fn accepts(&self, _rule: TimeStep<T>) -> Result<(), String> {
+        Ok(())
+    }
+    /// Whether the stepper runs a [`StageHook`] after its stages (the
+    /// default: yes).
+    fn runs_stage_hooks(&self) -> bool {
+        true
+    }
+    /// The stepper as `Any`, for its own statistics (a multirate stepper's
+    /// levels).
+    fn as_any(&self) -> &dyn core::any::Any;
+}
+
+impl<T: Real, D: SemiDiscretization<T>> TimeStepper<T, D> for RungeKutta<T> {
+    fn name(&self) -> String {
+        self.tableau.name.to_string()
+    }
+    fn tableau(&self) -> &ShuOsherTableau<T> {
+        &self.tableau
+    }
+    fn step(
+        &mut self,
+        sd: &mut D,
+        t: T,
+        u: &mut [T],
+        rule: TimeStep<T>,
+        max_dt: Option<T>,
+        hook: &mut dyn StageHook<T>,
+    ) -> Result<StepTaken<T>, NumericsError> {
+        self.advance(sd, t, u, rule, max_dt, hook)
+    }
+    fn resize(&mut self, len: usize) {
+        *self = RungeKutta::new(self.tableau.clone(), len);
+    }
+    fn as_any(&self) -> &dyn core::any::Any {
+        self
     }
 }
 
@@ -329,6 +412,22 @@ impl<T: Real> RungeKutta<T> {
     /// The scheme.
     pub fn tableau(&self) -> &ShuOsherTableau<T> {
         &self.tableau
+    }
+
+    /// One step from (t, u) by `rule`, no longer than `max_dt` (see
+    /// [`step_by_rule`]).
+    pub fn advance<S: SemiDiscretization<T>>(
+        &mut self,
+        sd: &mut S,
+        t: T,
+        u: &mut [T],
+        rule: TimeStep<T>,
+        max_dt: Option<T>,
+        hook: &mut dyn StageHook<T>,
+    ) -> Result<StepTaken<T>, NumericsError> {
+        let choose = |speed: T, sd: &S| step_by_rule(rule, sd, t, speed, max_dt);
+        let (dt, speed) = self.step(sd, t, u, choose, hook)?;
+        Ok(StepTaken { dt, speed })
     }
 
     /// One step from (t, u). The first stage's right-hand side is evaluated

@@ -13,10 +13,10 @@ use crate::numerics::law::State;
 use crate::numerics::mesh::Mesh;
 use crate::numerics::semidiscretization::DgSemidiscretization;
 use crate::numerics::source::{Pointwise, SourceDiscretization};
-use crate::numerics::time::{SemiDiscretization, ShuOsherTableau, SspRk3, TimeLoop, TimeStep};
+use crate::numerics::time::{RungeKutta, SemiDiscretization, ShuOsherTableau, SspRk3, TimeStep};
 use crate::numerics::well_balanced::Scheme;
 use crate::physics::model::Model;
-use crate::solver::Solver;
+use crate::solver::{Simulation, Solver};
 
 #[cfg(doc)]
 use crate::boundary::BoundaryCondition;
@@ -105,8 +105,10 @@ pub struct SolverBuilder<T: Real, M, F = LocalLaxFriedrichs, S = Pointwise> {
     nodes: Option<Vec<T>>,
     degree: usize,
     quadrature_points: Option<usize>,
-    time_step: TimeStep<T>,
-    tableau: ShuOsherTableau<T>,
+    /// How the vessel is run alone (None: the defaults); a network has its
+    /// own and refuses a vessel's.
+    time_step: Option<TimeStep<T>>,
+    tableau: Option<ShuOsherTableau<T>>,
     pub(crate) inlet: Option<End<T, M>>,
     pub(crate) outlet: Option<End<T, M>>,
     initial: InitialCondition<T>,
@@ -126,8 +128,8 @@ impl<T: Real, M: Model<T>> SolverBuilder<T, M> {
             nodes: None,
             degree: 2,
             quadrature_points: None,
-            time_step: TimeStep::Cfl(T::of(DEFAULT_CFL)),
-            tableau: SspRk3.into(),
+            time_step: None,
+            tableau: None,
             inlet: None,
             outlet: None,
             initial: InitialCondition::Rest,
@@ -166,21 +168,27 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
         self
     }
 
-    /// CFL number in (0, 1] (default 0.5).
+    /// CFL number in (0, 1] (default 0.5). A run setting: a vessel of a
+    /// network takes the network's ([`NetworkBuilder::cfl`]; given here, it
+    /// is an error there).
+    ///
+    /// [`NetworkBuilder::cfl`]: crate::solver::network::NetworkBuilder::cfl
     pub fn cfl(mut self, cfl: T) -> Self {
-        self.time_step = TimeStep::Cfl(cfl);
+        self.time_step = Some(TimeStep::Cfl(cfl));
         self
     }
 
-    /// A fixed time step dt > 0 instead of the CFL condition.
+    /// A fixed time step dt > 0 instead of the CFL condition (a run
+    /// setting, as [`SolverBuilder::cfl`]).
     pub fn fixed_time_step(mut self, dt: T) -> Self {
-        self.time_step = TimeStep::Fixed(dt);
+        self.time_step = Some(TimeStep::Fixed(dt));
         self
     }
 
-    /// The time integrator (default [`SspRk3`]).
+    /// The time integrator (default [`SspRk3`]; a run setting, as
+    /// [`SolverBuilder::cfl`]).
     pub fn time_stepper(mut self, tableau: impl Into<ShuOsherTableau<T>>) -> Self {
-        self.tableau = tableau.into();
+        self.tableau = Some(tableau.into());
         self
     }
 
@@ -260,6 +268,48 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
 
     /// Validates everything and assembles the solver.
     pub fn build(self) -> Result<Solver<T, M, F, S>, Error> {
+        let time_step = self.time_step.unwrap_or(TimeStep::Cfl(T::of(DEFAULT_CFL)));
+        let tableau = self.tableau.clone().unwrap_or_else(|| SspRk3.into());
+        match time_step {
+            TimeStep::Cfl(c) => {
+                check("cfl", c, "a CFL number in (0, 1]", |c| {
+                    c > T::zero() && c <= T::one()
+                })?;
+            }
+            TimeStep::Fixed(dt) => {
+                check("time_step", dt, "a positive time step", |d| d > T::zero())?;
+            }
+        }
+        let (system, u) = self.build_vessel()?;
+        let len = u.len();
+        Simulation::new(
+            system,
+            vec!["vessel".to_string()],
+            u,
+            Box::new(RungeKutta::new(tableau, len)),
+            time_step,
+        )
+    }
+
+    /// The run settings given to this builder, by name (a vessel of a
+    /// network must give none).
+    pub(crate) fn run_settings(&self) -> Vec<&'static str> {
+        let mut given = Vec::new();
+        match self.time_step {
+            Some(TimeStep::Cfl(_)) => given.push("cfl"),
+            Some(TimeStep::Fixed(_)) => given.push("fixed_time_step"),
+            None => {}
+        }
+        if self.tableau.is_some() {
+            given.push("time_stepper");
+        }
+        given
+    }
+
+    /// Validates the vessel and assembles its semi-discretisation with the
+    /// initial state (without the run settings).
+    #[allow(clippy::type_complexity)]
+    pub(crate) fn build_vessel(self) -> Result<(DgSemidiscretization<T, M, F, S>, Vec<T>), Error> {
         let length = self.model.length();
         let mesh = match (self.nodes, self.elements) {
             (Some(nodes), _) => {
@@ -298,16 +348,6 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
                 "between k + 1 and 64 Gauss points",
             )
             .into());
-        }
-        match self.time_step {
-            TimeStep::Cfl(c) => {
-                check("cfl", c, "a CFL number in (0, 1]", |c| {
-                    c > T::zero() && c <= T::one()
-                })?;
-            }
-            TimeStep::Fixed(dt) => {
-                check("time_step", dt, "a positive time step", |d| d > T::zero())?;
-            }
         }
         let inlet = self
             .inlet
@@ -355,18 +395,10 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
         }
         operator.set_scheme(self.scheme);
         let mut system = DgSemidiscretization::new(operator, inlet, outlet)?;
-        let len = system.len();
-        let mut u = vec![T::zero(); len];
+        let mut u = vec![T::zero(); system.len()];
         project_initial(system.operator(), &self.initial, &mut u)?;
         system.initialize_ends(T::zero(), &mut u);
-        Ok(Solver {
-            clock: TimeLoop::new(self.tableau, len, self.time_step),
-            previous: vec![T::zero(); len],
-            u,
-            hook: None,
-            probes: Vec::new(),
-            system,
-        })
+        Ok((system, u))
     }
 }
 

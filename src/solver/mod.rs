@@ -14,7 +14,7 @@ pub mod observer;
 pub mod probe;
 pub mod report;
 pub mod run;
-mod steady;
+pub mod simulation;
 pub mod sweep;
 
 use crate::Real;
@@ -24,16 +24,15 @@ use crate::numerics::ends::{EndCondition, Side};
 use crate::numerics::flux::{LocalLaxFriedrichs, NumericalFlux};
 use crate::numerics::law::State;
 use crate::numerics::mesh::Mesh;
-use crate::numerics::newton::SteadyProblem;
-use crate::numerics::semidiscretization::{DgSemidiscretization, FLUX_INTEGRALS};
+use crate::numerics::semidiscretization::DgSemidiscretization;
 use crate::numerics::source::{Pointwise, SourceDiscretization};
-use crate::numerics::time::{SemiDiscretization, ShuOsherTableau, StageHook, TimeLoop};
 use crate::physics::model::Model;
 
 pub use builder::{DEFAULT_CFL, End, InitialCondition, SolverBuilder, default_quadrature_points};
 pub use observer::{Observer, Progress, ProgressPrinter, StopReason};
 pub use probe::{Probe, Quantity, TimeSeries};
 pub use report::{PeriodicCriterion, PeriodicMeasure, RunReport, SteadyCriterion};
+pub use simulation::{Simulation, VesselSystem, VesselView};
 
 /// The solution at one point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -50,32 +49,20 @@ pub struct Sample<T> {
     pub pressure: T,
 }
 
-/// A DG solver for one vessel and a [`Model`].
-pub struct Solver<T: Real, M: Model<T>, F = LocalLaxFriedrichs, S = Pointwise> {
-    system: DgSemidiscretization<T, M, F, S>,
-    clock: TimeLoop<T>,
-    u: Vec<T>,
-    previous: Vec<T>,
-    hook: Option<Box<dyn StageHook<T> + Send>>,
-    probes: Vec<TimeSeries<T>>,
-}
+/// A DG solver for one vessel and a [`Model`]: the one driver
+/// ([`Simulation`]) over the vessel's semi-discretisation. Built by
+/// [`SolverBuilder`]; everything a network does, it does (it is a system
+/// of one vessel, named `vessel`), and it keeps the shorter calls of one
+/// vessel below.
+pub type Solver<T, M, F = LocalLaxFriedrichs, S = Pointwise> =
+    Simulation<T, DgSemidiscretization<T, M, F, S>>;
 
 impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>>
-    Solver<T, M, F, S>
+    Simulation<T, DgSemidiscretization<T, M, F, S>>
 {
-    /// Current time.
-    pub fn time(&self) -> T {
-        self.clock.time()
-    }
-
-    /// Steps taken.
-    pub fn steps(&self) -> usize {
-        self.clock.steps()
-    }
-
-    /// Last time step taken (0 before the first step).
-    pub fn last_time_step(&self) -> T {
-        self.clock.last_time_step()
+    /// The vessel.
+    pub fn only(&self) -> VesselView<'_, T, DgSemidiscretization<T, M, F, S>> {
+        self.vessel_unchecked(0)
     }
 
     /// The model.
@@ -93,41 +80,16 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
         self.system.operator().reference_element().degree
     }
 
-    /// The time integrator's tableau.
-    pub fn tableau(&self) -> &ShuOsherTableau<T> {
-        self.clock.tableau()
-    }
-
     /// The DG operator.
     pub fn operator(&self) -> &DgOperator<T, M, F, S> {
         self.system.operator()
-    }
-
-    /// The semi-discretisation: the DG operator with both end conditions
-    /// and their auxiliary unknowns (a [`SemiDiscretization`] and a
-    /// [`SteadyProblem`]).
-    pub fn system(&self) -> &DgSemidiscretization<T, M, F, S> {
-        &self.system
-    }
-
-    /// The semi-discretisation, mutably (to evaluate the right-hand side
-    /// directly, e.g. for benchmarks).
-    pub fn system_mut(&mut self) -> &mut DgSemidiscretization<T, M, F, S> {
-        &mut self.system
-    }
-
-    /// The full state vector: the DG coefficients, the auxiliary unknowns
-    /// of the ends, then the running flux integrals (see
-    /// [`crate::numerics::semidiscretization`]).
-    pub fn state_vector(&self) -> &[T] {
-        &self.u
     }
 
     /// The auxiliary unknown `name` of the end on `side` (a Windkessel's
     /// `"capacitor_pressure"`, or the flux integrals
     /// `"flux_integral_0"`/`"flux_integral_1"`).
     pub fn auxiliary(&self, side: Side, name: &str) -> Option<T> {
-        self.system.auxiliary_index(side, name).map(|i| self.u[i])
+        self.only().auxiliary(side, name)
     }
 
     /// Replaces the condition at the outlet (z = L) between runs: the
@@ -135,93 +97,42 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
     /// the new outlet's unknowns start from the current state (see its
     /// [`EndCondition::initialize`]).
     pub fn set_outlet(&mut self, end: impl EndCondition<T, M> + 'static) -> Result<(), Error> {
-        self.set_end(Side::Right, Box::new(end))
+        self.set_boundary(0, Side::Right, end).map(drop)
     }
 
     /// Replaces the condition at the inlet (z = 0) between runs (see
     /// [`Solver::set_outlet`]).
     pub fn set_inlet(&mut self, end: impl EndCondition<T, M> + 'static) -> Result<(), Error> {
-        self.set_end(Side::Left, Box::new(end))
-    }
-
-    fn set_end(&mut self, side: Side, end: End<T, M>) -> Result<(), Error> {
-        end.validate(side.name())?;
-        let t = self.time();
-        (self.u, _) = self.system.replace_end(side, end, t, &self.u)?;
-        self.previous = vec![T::zero(); self.u.len()];
-        self.clock.resize(self.u.len());
-        Ok(())
-    }
-
-    /// Replaces the steady unknowns (coefficients and the ends' state
-    /// unknowns; the flux integrals are kept); checks that the new state is
-    /// admissible everywhere.
-    pub fn set_state_vector(&mut self, u: &[T]) -> Result<(), Error> {
-        if u.len() != self.u.len() {
-            return Err(ParameterError::new(
-                "u.len()",
-                u.len() as f64,
-                "the solver's state length",
-            )
-            .into());
-        }
-        let mut du = vec![T::zero(); u.len()];
-        self.system.rhs(self.time(), u, &mut du)?;
-        let n = self.system.steady_len();
-        self.u[..n].copy_from_slice(&u[..n]);
-        Ok(())
+        self.set_boundary(0, Side::Left, end).map(drop)
     }
 
     /// DG coefficients, `[(e * (k+1) + j) * 2 + v]` (v = 0: A, v = 1: Q).
     pub fn coefficients(&self) -> &[T] {
-        &self.u[..self.operator().coefficients()]
-    }
-
-    /// Number of degrees of freedom N (k + 1) 2.
-    pub fn degrees_of_freedom(&self) -> usize {
-        self.operator().coefficients()
+        self.only().coefficients()
     }
 
     /// Vessel volume ∫ A dz of the discrete solution.
     pub fn volume(&self) -> T {
-        volume(self.operator(), &self.u)
+        self.only().volume()
     }
 
     /// Time integrals of the boundary numerical fluxes since t = 0:
     /// (∫ F*(0) dt, ∫ F*(L) dt); component 0 is the volume that entered at
     /// z = 0 and left at z = L.
     pub fn boundary_flux_integrals(&self) -> (State<T>, State<T>) {
-        let [a, b] = FLUX_INTEGRALS;
-        let get = |side, name| {
-            self.auxiliary(side, name)
-                .expect("flux integrals are laid out")
-        };
-        (
-            State::new(get(Side::Left, a), get(Side::Left, b)),
-            State::new(get(Side::Right, a), get(Side::Right, b)),
-        )
+        self.only().flux_integrals()
     }
 
-    /// The discrete state (A, Q) and its z-derivative at z in [0, L]. At an
-    /// element interface (within 1e-9 of the element width) the mean of the
-    /// two traces is returned, except at a breakpoint of the vessel's
-    /// properties, where the trace from the right is (the side whose
-    /// coefficients a sample there takes).
+    /// The discrete state (A, Q) and its z-derivative at z in [0, L] (see
+    /// [`VesselView::state_at`]).
     pub fn state_at(&self, z: T) -> Result<(State<T>, State<T>), Error> {
-        state_at(self.operator(), &self.u, z)
-    }
-
-    /// A DG field given by `coefficients` (laid out like [`Solver::coefficients`])
-    /// and its z-derivative at z, with the interface rule of [`Solver::state_at`].
-    fn field_at(&self, coefficients: &[T], z: T) -> Result<(State<T>, State<T>), Error> {
-        field_at(self.operator(), coefficients, z)
+        self.only().state_at(z)
     }
 
     /// The semi-discrete time derivative L(t, u) of the current state, laid
     /// out like [`Solver::coefficients`] (allocates; for post-processing).
     pub fn time_derivative(&mut self) -> Result<Vec<T>, Error> {
-        let mut du = vec![T::zero(); self.u.len()];
-        self.system.rhs(self.time(), &self.u, &mut du)?;
+        let mut du = self.time_derivative_vector()?;
         du.truncate(self.operator().coefficients());
         Ok(du)
     }
@@ -230,78 +141,44 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
     /// discrete solution) at the given positions, as the input of the
     /// radial reconstruction ([`crate::radial`]).
     pub fn sections(&mut self, z: &[T]) -> Result<Vec<crate::radial::Section<T>>, Error> {
-        let rates = self.time_derivative()?;
-        z.iter()
-            .map(|&z| {
-                let (u, du) = self.state_at(z)?;
-                let (ut, _) = self.field_at(&rates, z)?;
-                let p = sample_point(self.operator(), z);
-                Ok(crate::radial::Section {
-                    reference_radius: self.model().reference_radius(&p),
-                    reference_radius_z: self.model().reference_radius_derivative(&p),
-                    z,
-                    area: u[0],
-                    flow: u[1],
-                    area_z: du[0],
-                    flow_z: du[1],
-                    area_t: ut[0],
-                })
-            })
-            .collect()
+        self.vessel_sections(0, z)
     }
 
     /// A, Q, U and p at z in [0, L].
     pub fn evaluate(&self, z: T) -> Result<Sample<T>, Error> {
-        evaluate(self.operator(), &self.u, z, self.time())
+        self.only().evaluate(z)
     }
 
-    /// The boundary state at one end (the exterior state its condition
-    /// imposes, from which the end flux is formed), as a sample: at an
-    /// outlet model this is where its pressure–flow relation holds exactly,
-    /// while the interior trace ([`Solver::evaluate`]) differs from it by the
-    /// discretisation error.
+    /// The boundary state at one end (see [`VesselView::end_sample`]).
     pub fn end_sample(&self, side: Side) -> Result<Sample<T>, Error> {
-        let v = self.system.end_value(side, self.time(), &self.u)?;
-        let u = v.exterior;
-        let op = self.operator();
-        let p = op.end_point(side);
-        Ok(Sample {
-            z: op.end_z(side),
-            area: u[0],
-            flow: u[1],
-            velocity: u[1] / u[0],
-            pressure: self.model().pressure(&u, p),
-        })
+        self.only().end_sample(side)
     }
 
     /// Samples at `n >= 2` evenly spaced points of [0, L] (ends included).
     pub fn sample(&self, n: usize) -> Result<Vec<Sample<T>>, Error> {
-        if n < 2 {
-            return Err(ParameterError::new("n", n as f64, "at least 2 sample points").into());
-        }
-        let l = self.model().length();
-        (0..n)
-            .map(|i| {
-                let z = if i == n - 1 {
-                    l
-                } else {
-                    l * T::of_usize(i) / T::of_usize(n - 1)
-                };
-                self.evaluate(z)
-            })
-            .collect()
+        self.only().sample(n)
     }
 
     /// Writes `n` evenly spaced samples as CSV with header `z,A,Q,U,p`.
     pub fn write_csv(&self, path: impl AsRef<std::path::Path>, n: usize) -> Result<(), Error> {
-        let samples = self.sample(n)?;
-        write_samples_csv(path, &samples)
+        self.only().write_csv(path, n)
+    }
+
+    /// Adds a probe at z in [0, L], recording after every `every`-th step
+    /// (`every` >= 1); returns its index in [`Simulation::probes`].
+    pub fn add_probe(
+        &mut self,
+        name: impl Into<String>,
+        z: T,
+        every: usize,
+    ) -> Result<usize, Error> {
+        self.add_vessel_probe(0, name, z, every)
     }
 }
 
 /// The DG field of `op` given by `coefficients` and its z-derivative at z
 /// in [0, L], with the interface rule of [`located`].
-fn field_at<T, M, F, S>(
+pub(crate) fn field_at<T, M, F, S>(
     op: &DgOperator<T, M, F, S>,
     coefficients: &[T],
     z: T,
@@ -352,7 +229,7 @@ fn position<T: Real>(mesh: &Mesh<T>, z: T) -> Option<(usize, T, Option<usize>)> 
 /// [`located`]): at a breakpoint node, or a rounding from one, the node's
 /// right limit, whose element the state comes from; at z = L the limit from
 /// inside; elsewhere those at z.
-fn sample_point<T, M, F, S>(op: &DgOperator<T, M, F, S>, z: T) -> M::Point
+pub(crate) fn sample_point<T, M, F, S>(op: &DgOperator<T, M, F, S>, z: T) -> M::Point
 where
     T: Real,
     M: Model<T>,
@@ -419,7 +296,7 @@ where
 
 /// A, Q, U and p of the DG state `u` of `op` at z (time t names the
 /// moment in an error).
-fn evaluate<T, M, F, S>(
+pub(crate) fn evaluate<T, M, F, S>(
     op: &DgOperator<T, M, F, S>,
     u: &[T],
     z: T,
@@ -452,7 +329,7 @@ where
 }
 
 /// Vessel volume ∫ A dz of the DG state `u` of `op`.
-fn volume<T, M, F, S>(op: &DgOperator<T, M, F, S>, u: &[T]) -> T
+pub(crate) fn volume<T, M, F, S>(op: &DgOperator<T, M, F, S>, u: &[T]) -> T
 where
     T: Real,
     M: Model<T>,

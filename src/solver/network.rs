@@ -10,32 +10,24 @@
 //! [`AnyModel`](crate::physics::any_model::AnyModel)), tube laws and
 //! closures of different parameters, meshes and degrees.
 
-use std::time::Instant;
-
 use crate::Real;
-use crate::error::{Error, NumericsError, ParameterError, check};
+use crate::error::{Error, ParameterError, check};
 use crate::network::junction::{JunctionCoupling, JunctionSolution};
 use crate::network::multirate::Multirate;
 use crate::network::semidiscretization::NetworkSemidiscretization;
 use crate::network::topology::{EndRole, Topology, VesselEnd};
 use crate::numerics::dg::DgOperator;
-use crate::numerics::ends::{EndCondition, Side, SuppliedEnd};
+use crate::numerics::ends::{Side, SuppliedEnd};
 use crate::numerics::flux::{LocalLaxFriedrichs, NumericalFlux};
 use crate::numerics::law::State;
-use crate::numerics::newton::{NewtonReport, SteadyProblem, SteadySolver};
-use crate::numerics::semidiscretization::FLUX_INTEGRALS;
 use crate::numerics::source::{Pointwise, SourceDiscretization};
 use crate::numerics::time::{
-    NoHook, SemiDiscretization, ShuOsherTableau, SspRk3, TimeLoop, TimeStep,
+    RungeKutta, SemiDiscretization, ShuOsherTableau, SspRk3, TimeStep, TimeStepper,
 };
 use crate::physics::loss::TwoPort;
 use crate::physics::model::Model;
-use crate::solver::builder::{DEFAULT_CFL, End, SolverBuilder};
-use crate::solver::observer::{Observer, Progress};
-use crate::solver::probe::{Probe, TimeSeries};
-use crate::solver::report::{PeriodicCriterion, RunReport};
-use crate::solver::run::{Marching, advance_to, run_periodic};
-use crate::solver::{Sample, evaluate, volume};
+use crate::solver::builder::{DEFAULT_CFL, SolverBuilder};
+use crate::solver::{Sample, Simulation, VesselView};
 
 /// A vessel of a network under construction, by its index.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -98,7 +90,7 @@ pub enum TimeStepping {
 /// let (d1, d2) = (daughter("d1")?, daughter("d2")?);
 /// net.join([parent.outlet(), d1.inlet(), d2.inlet()]);
 /// let mut solver = net.build()?;
-/// SteadySolver::default().solve_network(&mut solver)?;
+/// SteadySolver::default().solve(&mut solver)?;
 /// // Poiseuille: the outlets carry half the inflow each, at p = Q (R1 + R2)
 /// let outlet = solver.evaluate(d1.0, 0.085)?;
 /// assert!((outlet.flow - 5e-6).abs() < 1e-9);
@@ -190,7 +182,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
     ///     .outlet(Resistance::new(8e9, 0.0)?));
     /// net.join_through(a.outlet(), b.inlet(), LumpedStenosis::new(lesion, &fluid));
     /// let mut solver = net.build()?;
-    /// SteadySolver::default().solve_network(&mut solver)?;
+    /// SteadySolver::default().solve(&mut solver)?;
     /// let drop = solver.evaluate(a.0, 0.05)?.pressure - solver.evaluate(b.0, 0.0)?.pressure;
     /// assert!(drop > 0.0 && (solver.element_flow(0).unwrap() - 1e-6).abs() < 1e-12);
     /// # Ok::<(), bloodflow1d::Error>(())
@@ -309,12 +301,20 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
                     (EndRole::Boundary, true) => {}
                 }
             }
-            let solver = b.build().map_err(|e| Error::InVessel {
+            let given = b.run_settings();
+            if !given.is_empty() {
+                return Err(Error::Configuration(format!(
+                    "vessel `{name}` was given {} on its SolverBuilder: a network's vessels \
+                     step together, with the NetworkBuilder's settings (set them there)",
+                    given.join(", ")
+                )));
+            }
+            let (system, state) = b.build_vessel().map_err(|e| Error::InVessel {
                 vessel: name.clone(),
                 source: Box::new(e),
             })?;
-            systems.push(solver.system);
-            states.push(solver.u);
+            systems.push(system);
+            states.push(state);
             names.push(name);
         }
         let mut system = NetworkSemidiscretization::new(systems, topology, self.coupling);
@@ -335,66 +335,31 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
         }
         system.initialize_elements(&mut u);
         let len = u.len();
-        let multirate = multirate.map(|levels| {
-            let mut m = Multirate::new(self.tableau.clone(), len);
-            m.max_levels = levels;
-            m
-        });
-        Ok(NetworkSolver {
-            multirate,
-            clock: TimeLoop::new(self.tableau, len, self.time_step),
-            system,
-            names,
-            u,
-            probes: Vec::new(),
-            probe_vessels: Vec::new(),
-        })
+        let stepper: Box<dyn TimeStepper<T, NetworkSemidiscretization<T, M, F, S>>> =
+            match multirate {
+                Some(levels) => {
+                    let mut m = Multirate::new(self.tableau, len);
+                    m.max_levels = levels;
+                    Box::new(m)
+                }
+                None => Box::new(RungeKutta::new(self.tableau, len)),
+            };
+        Simulation::new(system, names, u, stepper, self.time_step)
     }
 }
 
 /// A network of DG-discretised vessels coupled at junctions (see the
-/// [module docs](self) and [`NetworkBuilder`]).
-pub struct NetworkSolver<T: Real, M: Model<T>, F = LocalLaxFriedrichs, S = Pointwise> {
-    system: NetworkSemidiscretization<T, M, F, S>,
-    names: Vec<String>,
-    clock: TimeLoop<T>,
-    u: Vec<T>,
-    probes: Vec<TimeSeries<T>>,
-    probe_vessels: Vec<usize>,
-    multirate: Option<Multirate<T>>,
-}
+/// [module docs](self) and [`NetworkBuilder`]): the one driver
+/// ([`Simulation`]) over the network's semi-discretisation.
+pub type NetworkSolver<T, M, F = LocalLaxFriedrichs, S = Pointwise> =
+    Simulation<T, NetworkSemidiscretization<T, M, F, S>>;
 
 impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>>
-    NetworkSolver<T, M, F, S>
+    Simulation<T, NetworkSemidiscretization<T, M, F, S>>
 {
     /// The multirate stepper, if the network steps so.
     pub fn multirate(&self) -> Option<&Multirate<T>> {
-        self.multirate.as_ref()
-    }
-
-    /// Current time.
-    pub fn time(&self) -> T {
-        self.clock.time()
-    }
-
-    /// Steps taken.
-    pub fn steps(&self) -> usize {
-        self.clock.steps()
-    }
-
-    /// The last time step taken.
-    pub fn last_time_step(&self) -> T {
-        self.clock.last_time_step()
-    }
-
-    /// The semi-discretisation (vessels, topology, junctions).
-    pub fn system(&self) -> &NetworkSemidiscretization<T, M, F, S> {
-        &self.system
-    }
-
-    /// The semi-discretisation, mutably.
-    pub fn system_mut(&mut self) -> &mut NetworkSemidiscretization<T, M, F, S> {
-        &mut self.system
+        self.stepper().as_any().downcast_ref::<Multirate<T>>()
     }
 
     /// The topology.
@@ -402,27 +367,13 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
         self.system.topology()
     }
 
-    /// Number of vessels.
-    pub fn vessel_count(&self) -> usize {
-        self.names.len()
-    }
-
-    /// The vessels' names, in order.
-    pub fn vessel_names(&self) -> &[String] {
-        &self.names
-    }
-
-    /// The index of the vessel named `name`.
-    pub fn vessel_index(&self, name: &str) -> Option<usize> {
-        self.names.iter().position(|n| n == name)
-    }
-
     /// Vessel `i`'s DG operator (its model, mesh and degree).
     ///
     /// # Panics
     ///
     /// If `i` is not a vessel index (`0..vessel_count()`; find one by name
-    /// with [`NetworkSolver::vessel_index`]).
+    /// with [`Simulation::vessel_index`]; [`Simulation::vessel`] returns an
+    /// error instead).
     pub fn operator(&self, i: usize) -> &DgOperator<T, M, F, S> {
         self.system.vessels()[i].operator()
     }
@@ -432,59 +383,32 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
         self.operator(i).law()
     }
 
-    /// Number of DG degrees of freedom of all vessels.
-    pub fn degrees_of_freedom(&self) -> usize {
-        self.system
-            .vessels()
-            .iter()
-            .map(|v| v.operator().coefficients())
-            .sum()
-    }
-
-    /// The full state vector (see
-    /// [`crate::network::semidiscretization`]).
-    pub fn state_vector(&self) -> &[T] {
-        &self.u
-    }
-
-    /// Replaces the steady unknowns (all vessels' coefficients and ends'
-    /// state unknowns; the flux integrals are kept), after checking that
-    /// the state is admissible and its junctions solvable.
-    pub fn set_state_vector(&mut self, u: &[T]) -> Result<(), Error> {
-        if u.len() != self.u.len() {
-            return Err(ParameterError::new(
-                "u.len()",
-                u.len() as f64,
-                "the solver's state length",
-            )
-            .into());
-        }
-        let mut du = vec![T::zero(); u.len()];
-        let t = self.time();
-        self.system
-            .rhs(t, u, &mut du)
-            .map_err(|e| self.translate(e))?;
-        let n = self.system.steady_len();
-        self.u[..n].copy_from_slice(&u[..n]);
-        if let Some(m) = &mut self.multirate {
-            m.forget_history();
-        }
-        Ok(())
-    }
-
     /// A, Q, U and p in vessel `i` at z in [0, L_i].
     pub fn evaluate(&self, i: usize, z: T) -> Result<Sample<T>, Error> {
-        self.check_vessel(i)?;
-        let r = self.system.steady_range(i);
-        evaluate(self.operator(i), &self.u[r], z, self.time()).map_err(|e| self.in_vessel(i, e))
+        self.vessel(i)?.evaluate(z)
     }
 
-    fn check_vessel(&self, i: usize) -> Result<(), Error> {
-        if i < self.names.len() {
-            Ok(())
-        } else {
-            Err(ParameterError::new("vessel", i as f64, "a vessel index of the network").into())
-        }
+    /// Samples of vessel `i` at `n >= 2` evenly spaced points of [0, L_i].
+    pub fn sample(&self, i: usize, n: usize) -> Result<Vec<Sample<T>>, Error> {
+        self.vessel(i)?.sample(n)
+    }
+
+    /// The discrete state (A, Q) of vessel `i` and its z-derivative at z
+    /// (see [`VesselView::state_at`]).
+    pub fn state_at(&self, i: usize, z: T) -> Result<(State<T>, State<T>), Error> {
+        self.vessel(i)?.state_at(z)
+    }
+
+    /// The boundary state at vessel `i`'s end on `side`, a boundary of the
+    /// network (see [`VesselView::end_sample`]).
+    pub fn end_sample(&self, i: usize, side: Side) -> Result<Sample<T>, Error> {
+        self.vessel(i)?.end_sample(side)
+    }
+
+    /// Cross-section data of vessel `i` at the given positions, as the
+    /// input of the radial reconstruction ([`crate::radial`]).
+    pub fn sections(&mut self, i: usize, z: &[T]) -> Result<Vec<crate::radial::Section<T>>, Error> {
+        self.vessel_sections(i, z)
     }
 
     /// Vessel `i`'s volume ∫ A dz.
@@ -493,34 +417,35 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
     ///
     /// If `i` is not a vessel index (as for [`NetworkSolver::operator`]).
     pub fn volume(&self, i: usize) -> T {
-        volume(self.operator(i), &self.u[self.system.steady_range(i)])
+        self.vessel_or_panic(i).volume()
     }
 
     /// The auxiliary unknown `name` of vessel `i`'s end on `side` (a
-    /// Windkessel's `"capacitor_pressure"`, or the flux integrals).
+    /// Windkessel's `"capacitor_pressure"`, or the flux integrals); `None`
+    /// if there is none (or `i` is not a vessel index).
     pub fn auxiliary(&self, i: usize, side: Side, name: &str) -> Option<T> {
-        if i >= self.names.len() {
-            return None;
-        }
-        self.system
-            .auxiliary_index(i, side, name)
-            .map(|k| self.u[k])
+        self.vessel(i).ok()?.auxiliary(side, name)
     }
 
     /// The time integrals, since t = 0, of the fluxes through vessel `i`'s
-    /// two ends (see [`crate::solver::Solver::boundary_flux_integrals`]):
-    /// component 0 is the volume that entered at z = 0 and left at z = L.
-    /// Panics as [`NetworkSolver::operator`].
+    /// two ends (see [`VesselView::flux_integrals`]). Panics as
+    /// [`NetworkSolver::operator`].
     pub fn flux_integrals(&self, i: usize) -> (State<T>, State<T>) {
-        let [a, b] = FLUX_INTEGRALS;
-        let get = |side, name| {
-            self.auxiliary(i, side, name)
-                .expect("flux integrals are laid out")
-        };
-        (
-            State::new(get(Side::Left, a), get(Side::Left, b)),
-            State::new(get(Side::Right, a), get(Side::Right, b)),
-        )
+        self.vessel_or_panic(i).flux_integrals()
+    }
+
+    /// Vessel `i`, panicking on a bad index (for the accessors that have
+    /// always panicked).
+    fn vessel_or_panic(
+        &self,
+        i: usize,
+    ) -> VesselView<'_, T, NetworkSemidiscretization<T, M, F, S>> {
+        assert!(
+            i < self.vessel_count(),
+            "vessel index {i} of a network of {}",
+            self.vessel_count()
+        );
+        self.vessel_unchecked(i)
     }
 
     /// The last solution of every junction, and the largest iterations and
@@ -547,64 +472,11 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
     /// The ends that meet at junction `j`, as `parent outlet, d1 inlet, ...`
     /// (panics if `j` is not a junction index).
     pub fn junction_label(&self, j: usize) -> String {
-        self.topology().junctions()[j]
-            .iter()
-            .map(|e| format!("{} {}", self.names[e.vessel], e.side.name()))
-            .collect::<Vec<_>>()
-            .join(", ")
-    }
-
-    fn in_vessel(&self, i: usize, e: Error) -> Error {
-        Error::InVessel {
-            vessel: self.names[i].clone(),
-            source: Box::new(e),
-        }
-    }
-
-    /// The run-time error in the network's terms (vessel and junction names).
-    fn translate(&self, e: NumericsError) -> Error {
-        match e {
-            NumericsError::InDomain { domain, source } => {
-                self.in_vessel(domain, Error::from(*source))
-            }
-            e => self.rename(e.into()),
-        }
-    }
-
-    /// Renames the placeholders of errors converted without the network's
-    /// names (from the Newton solver).
-    fn rename(&self, e: Error) -> Error {
-        match e {
-            Error::InVessel { vessel, source } => {
-                let i = vessel
-                    .strip_prefix('#')
-                    .and_then(|k| k.parse::<usize>().ok());
-                match i {
-                    Some(i) if i < self.names.len() => self.in_vessel(i, *source),
-                    _ => Error::InVessel { vessel, source },
-                }
-            }
-            Error::JunctionNotConverged {
-                junction,
-                t,
-                iterations,
-                residual,
-                reason,
-                ..
-            } => Error::JunctionNotConverged {
-                junction,
-                ends: self.junction_label(junction),
-                t,
-                iterations,
-                residual,
-                reason,
-            },
-            e => e,
-        }
+        self.topology().junction_label(j, &self.names)
     }
 
     /// Adds a probe in vessel `i` at z in [0, L_i], recording every
-    /// `every` >= 1 steps; returns its index in [`NetworkSolver::probes`].
+    /// `every` >= 1 steps; returns its index in [`Simulation::probes`].
     pub fn add_probe(
         &mut self,
         i: usize,
@@ -612,301 +484,6 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
         z: T,
         every: usize,
     ) -> Result<usize, Error> {
-        if i >= self.names.len() {
-            return Err(
-                ParameterError::new("vessel", i as f64, "a vessel index of the network").into(),
-            );
-        }
-        let l = self.model(i).length();
-        check("z", z, "a probe position in [0, L] of the vessel", |z| {
-            z >= T::zero() && z <= l
-        })?;
-        if every == 0 {
-            return Err(ParameterError::new(
-                "every",
-                0.0,
-                "a recording interval of at least 1 step",
-            )
-            .into());
-        }
-        let mut series = TimeSeries::new(Probe {
-            name: name.into(),
-            z,
-            every,
-        });
-        series.push(self.time(), &self.evaluate(i, z)?);
-        self.probes.push(series);
-        self.probe_vessels.push(i);
-        Ok(self.probes.len() - 1)
-    }
-
-    /// Probes at every vessel's inlet, middle and outlet, named
-    /// `<vessel>/inlet`, `<vessel>/mid` and `<vessel>/outlet`, recording
-    /// every `every` steps.
-    pub fn add_standard_probes(&mut self, every: usize) -> Result<(), Error> {
-        for i in 0..self.names.len() {
-            let l = self.model(i).length();
-            let name = self.names[i].clone();
-            self.add_probe(i, format!("{name}/inlet"), T::zero(), every)?;
-            self.add_probe(i, format!("{name}/mid"), l * T::of(0.5), every)?;
-            self.add_probe(i, format!("{name}/outlet"), l, every)?;
-        }
-        Ok(())
-    }
-
-    /// The probes' time series.
-    pub fn probes(&self) -> &[TimeSeries<T>] {
-        &self.probes
-    }
-
-    /// The vessel of each probe.
-    pub fn probe_vessels(&self) -> &[usize] {
-        &self.probe_vessels
-    }
-
-    /// Forgets what the probes recorded (they keep recording).
-    pub fn clear_probes(&mut self) {
-        self.probes.iter_mut().for_each(TimeSeries::clear);
-    }
-
-    fn record(&mut self) -> Result<(), Error> {
-        let steps = self.steps();
-        for k in 0..self.probes.len() {
-            let p = &self.probes[k].probe;
-            if steps.is_multiple_of(p.every) {
-                let s = self.evaluate(self.probe_vessels[k], p.z)?;
-                let t = self.time();
-                self.probes[k].push(t, &s);
-            }
-        }
-        Ok(())
-    }
-
-    fn step_limited(&mut self, max_dt: Option<T>) -> Result<T, Error> {
-        let dt = match (&mut self.multirate, self.clock.rule()) {
-            (Some(m), TimeStep::Cfl(cfl)) => {
-                let t = self.clock.time();
-                let step = m
-                    .step(&mut self.system, t, &mut self.u, cfl, max_dt)
-                    .map_err(|e| self.translate(e))?;
-                self.clock.record_step(step.dt, step.speed);
-                step.dt
-            }
-            _ => self
-                .clock
-                .step(&mut self.system, &mut self.u, max_dt, &mut NoHook)
-                .map_err(|e| self.translate(e))?,
-        };
-        if !self.probes.is_empty() {
-            self.record()?;
-        }
-        Ok(dt)
-    }
-
-    /// One time step (the global stable step of all vessels); returns dt.
-    pub fn step(&mut self) -> Result<T, Error> {
-        self.step_limited(None)
-    }
-
-    /// Takes `n` steps.
-    pub fn advance_steps(&mut self, n: usize) -> Result<RunReport<T>, Error> {
-        let start = Instant::now();
-        for _ in 0..n {
-            self.step()?;
-        }
-        Ok(RunReport::new(
-            self.time(),
-            n,
-            start.elapsed(),
-            crate::solver::StopReason::Reached,
-        ))
-    }
-
-    /// Advances to exactly `t_end` (the last step shortened).
-    pub fn advance_to(&mut self, t_end: T) -> Result<RunReport<T>, Error> {
-        advance_to(self, t_end, &mut ())
-    }
-
-    /// [`NetworkSolver::advance_to`] with an observer.
-    pub fn advance_to_with(
-        &mut self,
-        t_end: T,
-        observer: &mut impl Observer<T>,
-    ) -> Result<RunReport<T>, Error> {
-        advance_to(self, t_end, observer)
-    }
-
-    /// Runs cardiac cycles until the criterion's measure (by default the
-    /// estimated distance from the periodic state, see
-    /// [`Solver::run_periodic`](crate::solver::Solver::run_periodic)) is
-    /// below the tolerance at every probe (without probes, the standard
-    /// ones are added, recording every 10 steps); the period is the inlet's
-    /// (the first vessel with a periodic inlet waveform) unless the
-    /// criterion gives one.
-    pub fn run_periodic(&mut self, criterion: PeriodicCriterion<T>) -> Result<RunReport<T>, Error> {
-        self.run_periodic_with(criterion, &mut ())
-    }
-
-    /// [`NetworkSolver::run_periodic`] with an observer.
-    pub fn run_periodic_with(
-        &mut self,
-        criterion: PeriodicCriterion<T>,
-        observer: &mut impl Observer<T>,
-    ) -> Result<RunReport<T>, Error> {
-        if self.probes.is_empty() {
-            self.add_standard_probes(10)?;
-        }
-        run_periodic(self, criterion, observer)
-    }
-}
-
-impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>> Marching<T>
-    for NetworkSolver<T, M, F, S>
-{
-    fn now(&self) -> T {
-        self.time()
-    }
-    fn step_count(&self) -> usize {
-        self.steps()
-    }
-    fn last_dt(&self) -> T {
-        self.clock.last_time_step()
-    }
-    fn step_limited(&mut self, max_dt: Option<T>) -> Result<T, Error> {
-        NetworkSolver::step_limited(self, max_dt)
-    }
-    fn progress(&self, dt: T, start: Instant) -> Progress<'_, T> {
-        Progress {
-            t: self.time(),
-            steps: self.steps(),
-            dt,
-            residual: None,
-            cycle: None,
-            periodic_distance: None,
-            wall: start.elapsed(),
-            state: &self.u,
-            probes: &self.probes,
-        }
-    }
-    fn inlet_period(&self) -> Option<T> {
-        self.topology()
-            .boundary_ends()
-            .filter(|e| e.side == Side::Left)
-            .find_map(|e| self.system.vessels()[e.vessel].end(Side::Left).period())
-    }
-    fn probe_count(&self) -> usize {
-        self.probes.len()
-    }
-    fn forget_probes(&mut self) {
-        self.clear_probes();
-    }
-    fn probe_pressures(&self, out: &mut [T]) -> Result<(), Error> {
-        for (k, o) in out.iter_mut().enumerate() {
-            *o = self
-                .evaluate(self.probe_vessels[k], self.probes[k].probe.z)?
-                .pressure;
-        }
-        Ok(())
-    }
-}
-
-impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>>
-    NetworkSolver<T, M, F, S>
-{
-    /// Replaces the condition at a boundary end of vessel `i` between runs
-    /// (the state, the other ends' unknowns and the flux integrals are
-    /// kept; the new end starts from the current state). Returns the
-    /// condition replaced.
-    pub fn set_boundary(
-        &mut self,
-        i: usize,
-        side: Side,
-        end: impl EndCondition<T, M> + 'static,
-    ) -> Result<End<T, M>, Error> {
-        self.set_boundary_boxed(i, side, Box::new(end))
-    }
-
-    fn set_boundary_boxed(
-        &mut self,
-        i: usize,
-        side: Side,
-        end: End<T, M>,
-    ) -> Result<End<T, M>, Error> {
-        end.validate(side.name())?;
-        let t = self.time();
-        let (u, previous) = self.system.replace_end(i, side, end, t, &self.u)?;
-        self.u = u;
-        self.clock.resize(self.u.len());
-        if let Some(m) = &mut self.multirate {
-            m.resize(self.u.len());
-        }
-        Ok(previous)
-    }
-
-    /// Solves for the steady state with the given boundary conditions in
-    /// place of the network's (a steady inflow at its mean, say), then puts
-    /// the network's own conditions back: the state is left at that steady
-    /// state, Windkessel capacitors charged, as a start for a periodic run
-    /// (see [`NetworkSolver::run_periodic`]).
-    pub fn settle_with(
-        &mut self,
-        newton: &SteadySolver,
-        ends: Vec<(usize, Side, End<T, M>)>,
-    ) -> Result<NewtonReport, Error> {
-        let mut originals = Vec::with_capacity(ends.len());
-        let mut failed = None;
-        for (i, side, end) in ends {
-            match self.set_boundary_boxed(i, side, end) {
-                Ok(previous) => originals.push((i, side, previous)),
-                Err(e) => {
-                    failed = Some(e);
-                    break;
-                }
-            }
-        }
-        let result = match failed {
-            None => newton.solve_network(self),
-            Some(e) => Err(e),
-        };
-        // the network's own conditions back, whatever happened (last
-        // replaced first)
-        for (i, side, end) in originals.into_iter().rev() {
-            self.set_boundary_boxed(i, side, end)?;
-        }
-        result
-    }
-}
-
-impl SteadySolver {
-    /// Drives a network to its steady state in place (every vessel's
-    /// coefficients and ends' state unknowns; the junctions are solved
-    /// inside every residual). On failure the network keeps the best state
-    /// reached.
-    pub fn solve_network<
-        T: Real,
-        M: Model<T>,
-        F: NumericalFlux<T, M>,
-        S: SourceDiscretization<T, M>,
-    >(
-        &self,
-        network: &mut NetworkSolver<T, M, F, S>,
-    ) -> Result<NewtonReport, Error> {
-        let t = network.time();
-        // Newton needs a residual smooth well below its tolerance: the
-        // junctions are solved to rounding inside it (their difference
-        // quotients in the Jacobian divide the junction noise by the
-        // difference step, ~6e-6; at 1e-12 ADAN56 at P2 stalled at 1.1e-10)
-        let tolerance = network.system.coupling().tolerance;
-        network.system.coupling_mut().tolerance = tolerance.min(1e-15);
-        // inertial two-port elements relax to their quasi-steady flow
-        // instead of ringing with the vessels' compliance
-        network.system.set_steady_elements(true);
-        let result = self.solve_problem(&mut network.system, t, &mut network.u);
-        network.system.set_steady_elements(false);
-        network.system.coupling_mut().tolerance = tolerance;
-        if let Some(m) = &mut network.multirate {
-            m.forget_history();
-        }
-        result.map_err(|e| network.rename(e))
+        self.add_vessel_probe(i, name, z, every)
     }
 }

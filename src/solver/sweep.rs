@@ -4,8 +4,8 @@
 //! run, a network) over a slice of cases on a pool of threads and returns
 //! each case's result or error in input order: a failing case does not
 //! stop the others. [`Sweep::steady`] finds the steady states of many
-//! single-vessel cases by Newton's method, with two savings for cases on
-//! one mesh:
+//! cases (single vessels or networks) by Newton's method, with two
+//! savings for cases on one mesh:
 //!
 //! - each worker thread keeps its [`NewtonWorkspace`], so the Jacobian's
 //!   sparsity pattern and its symbolic LU are analysed once per thread
@@ -29,11 +29,8 @@ use rayon::prelude::*;
 
 use crate::Real;
 use crate::error::{Error, ParameterError};
-use crate::numerics::flux::NumericalFlux;
 use crate::numerics::newton::{NewtonReport, NewtonWorkspace, SteadySolver};
-use crate::numerics::source::SourceDiscretization;
-use crate::physics::model::Model;
-use crate::solver::Solver;
+use crate::solver::{Simulation, VesselSystem};
 
 /// What is told after every case: (cases done, cases in all).
 pub type Progress = Arc<dyn Fn(usize, usize) + Send + Sync>;
@@ -239,7 +236,7 @@ impl Sweep {
     /// solver and Newton's report into the case's result (after a failed
     /// warm start, the report of the cold solve). A failure in either, or
     /// of the solve, is that case's error.
-    pub fn steady<C, T, M, F, S, R, B, O>(
+    pub fn steady<C, T, D, R, B, O>(
         &self,
         cases: &[C],
         build: B,
@@ -249,11 +246,9 @@ impl Sweep {
         C: Sync,
         R: Send,
         T: Real,
-        M: Model<T>,
-        F: NumericalFlux<T, M>,
-        S: SourceDiscretization<T, M>,
-        B: Fn(&C) -> Result<Solver<T, M, F, S>, Error> + Sync,
-        O: Fn(&C, &Solver<T, M, F, S>, &NewtonReport) -> Result<R, Error> + Sync,
+        D: VesselSystem<T>,
+        B: Fn(&C) -> Result<Simulation<T, D>, Error> + Sync,
+        O: Fn(&C, &Simulation<T, D>, &NewtonReport) -> Result<R, Error> + Sync,
     {
         self.newton.validate()?;
         SteadySolver {
@@ -288,7 +283,7 @@ impl Sweep {
 
     /// One case of [`Sweep::steady`], from `previous` (the last solution
     /// of the chunk, replaced by this one's) with `workspace`.
-    fn solve_case<C, T, M, F, S, R, B, O>(
+    fn solve_case<C, T, D, R, B, O>(
         &self,
         case: &C,
         build: &B,
@@ -298,11 +293,9 @@ impl Sweep {
     ) -> Result<R, Error>
     where
         T: Real,
-        M: Model<T>,
-        F: NumericalFlux<T, M>,
-        S: SourceDiscretization<T, M>,
-        B: Fn(&C) -> Result<Solver<T, M, F, S>, Error>,
-        O: Fn(&C, &Solver<T, M, F, S>, &NewtonReport) -> Result<R, Error>,
+        D: VesselSystem<T>,
+        B: Fn(&C) -> Result<Simulation<T, D>, Error>,
+        O: Fn(&C, &Simulation<T, D>, &NewtonReport) -> Result<R, Error>,
     {
         let mut solver = match build(case) {
             Ok(s) => s,
@@ -354,18 +347,12 @@ impl Sweep {
         output(case, &solver, &report)
     }
 
-    fn solve_one<T, M, F, S>(
+    fn solve_one<T: Real, D: VesselSystem<T>>(
         &self,
         newton: &SteadySolver,
-        solver: &mut Solver<T, M, F, S>,
+        solver: &mut Simulation<T, D>,
         workspace: &mut NewtonWorkspace,
-    ) -> Result<NewtonReport, Error>
-    where
-        T: Real,
-        M: Model<T>,
-        F: NumericalFlux<T, M>,
-        S: SourceDiscretization<T, M>,
-    {
+    ) -> Result<NewtonReport, Error> {
         if self.reuse_pattern {
             newton.solve_with(solver, workspace)
         } else {
