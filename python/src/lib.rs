@@ -11,6 +11,7 @@ mod errors;
 mod network;
 mod observe;
 mod physics;
+mod simulation;
 mod solver;
 mod sweep;
 mod table;
@@ -31,6 +32,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<boundary::Boundary>()?;
     m.add_class::<solver::Initial>()?;
     m.add_class::<solver::SolverSpec>()?;
+    m.add_class::<simulation::Simulation>()?;
     m.add_class::<solver::Solver>()?;
     m.add_class::<solver::RadialField>()?;
     m.add_class::<table::Table>()?;

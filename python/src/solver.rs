@@ -1,9 +1,8 @@
 //! A vessel's solver: its specification (data, cheap to copy, the input of
 //! sweeps) and the built solver with its runs.
 
-use std::sync::Mutex;
-
-use bloodflow1d::numerics::flux::{Hll, LocalLaxFriedrichs};
+use bloodflow1d::Error;
+use bloodflow1d::numerics::flux::Hll;
 use bloodflow1d::numerics::newton::{NewtonReport, SteadySolver};
 use bloodflow1d::numerics::time::ShuOsherTableau;
 use bloodflow1d::numerics::well_balanced::Scheme;
@@ -11,19 +10,16 @@ use bloodflow1d::physics::any_model::{AnyModel, ModelKind};
 use bloodflow1d::physics::closure::PowerLawProfile as RsProfile;
 use bloodflow1d::physics::wall::SqrtAreaWall;
 use bloodflow1d::prelude::{
-    InitialCondition, PeriodicCriterion, RunReport, Sample, Side, SolverBuilder, State,
-    SteadyCriterion, StopReason,
+    InitialCondition, PeriodicCriterion, RunReport, Sample, Side, SolverBuilder, State, StopReason,
 };
-use bloodflow1d::radial::{RadialField as RsField, ReconstructionMethod};
-use bloodflow1d::solver::Solver as RsSolver;
-use bloodflow1d::{Error, Real as _};
+use bloodflow1d::radial::RadialField as RsField;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::boundary::{Boundary, ErrorSlot, take_callback_error};
-use crate::errors::{IntoPy, configuration, to_py};
-use crate::observe::PyObserver;
+use crate::boundary::{Boundary, ErrorSlot};
+use crate::errors::{IntoPy, configuration};
 use crate::physics::{DynGeometry, PyVesselType, Vessel};
+use crate::simulation::{SimInner, Simulation, each_sim};
 use crate::table::Table;
 
 /// The model type behind every Python solver.
@@ -34,22 +30,6 @@ pub type PyModel = AnyModel<f64, DynGeometry, SqrtAreaWall<f64>, RsProfile<f64>>
 pub enum Flux {
     Llf,
     Hll,
-}
-
-/// A built solver of either flux.
-pub enum Inner {
-    Llf(RsSolver<f64, PyModel, LocalLaxFriedrichs>),
-    Hll(RsSolver<f64, PyModel, Hll>),
-}
-
-/// Runs `$body` with `$s` bound to the solver, whichever its flux.
-macro_rules! each {
-    ($inner:expr, $s:ident => $body:expr) => {
-        match $inner {
-            Inner::Llf($s) => $body,
-            Inner::Hll($s) => $body,
-        }
-    };
 }
 
 /// The time stepper of a name (``ssp-rk3``, ``ssp-rk2``, ``rk4``,
@@ -155,7 +135,11 @@ impl SolverSpec {
         if let Some(dt) = self.time_step {
             b = b.fixed_time_step(dt);
         }
-        b = b.time_stepper(self.stepper.clone()).scheme(self.scheme);
+        // a run setting only where given (a network refuses a vessel's)
+        if self.time_settings().contains(&"time_stepper") {
+            b = b.time_stepper(self.stepper.clone());
+        }
+        b = b.scheme(self.scheme);
         if let Some(i) = &self.inlet {
             b = b.inlet(i.spec.boxed::<PyModel>(slots));
         }
@@ -211,11 +195,11 @@ impl SolverSpec {
 
     /// Builds one solver; the slots of its Python callables are added to
     /// `slots`.
-    pub fn build_inner(&self, slots: &mut Vec<ErrorSlot>) -> Result<Inner, Error> {
+    pub fn build_inner(&self, slots: &mut Vec<ErrorSlot>) -> Result<SimInner, Error> {
         let b = self.builder(slots);
         Ok(match self.flux {
-            Flux::Llf => Inner::Llf(b.build()?),
-            Flux::Hll => Inner::Hll(b.numerical_flux(Hll).build()?),
+            Flux::Llf => SimInner::Llf(Box::new(b.build()?)),
+            Flux::Hll => SimInner::Hll(Box::new(b.numerical_flux(Hll).build()?)),
         })
     }
 }
@@ -283,8 +267,8 @@ impl SolverSpec {
     }
 
     /// Builds the solver (validates every setting).
-    fn build(&self, py: Python<'_>) -> PyResult<Solver> {
-        Solver::from_spec(py, self.clone())
+    fn build(&self, py: Python<'_>) -> PyResult<Py<Solver>> {
+        Solver::create(py, self.clone())
     }
 
     /// The model's name.
@@ -422,73 +406,25 @@ pub fn periodic(
     Ok(c)
 }
 
-/// A vessel's solver: runs (transient, steady, periodic), samples, probes
-/// and the radial field.
-///
-/// The GIL is released while it computes; a Python callable among its
-/// waveforms takes it back for each call. An error raises the exception of
-/// its kind (``NonPhysicalStateError`` with ``t``, ``z``, ``area``,
-/// ``flow``...); an exception raised by a callable is raised as it was.
-#[pyclass(module = "bloodflow1d")]
+/// A vessel's solver: runs (transient, steady, periodic; from
+/// ``Simulation``), samples, probes and the radial field.
+#[pyclass(extends = Simulation, module = "bloodflow1d")]
 pub struct Solver {
-    pub inner: Mutex<Inner>,
     pub spec: SolverSpec,
-    slots: Mutex<Vec<ErrorSlot>>,
 }
 
 impl Solver {
     /// Builds from a specification.
-    pub fn from_spec(py: Python<'_>, spec: SolverSpec) -> PyResult<Self> {
+    pub fn create(py: Python<'_>, spec: SolverSpec) -> PyResult<Py<Self>> {
+        let init = Self::initializer(py, spec)?;
+        Py::new(py, init)
+    }
+
+    fn initializer(py: Python<'_>, spec: SolverSpec) -> PyResult<PyClassInitializer<Self>> {
         let mut slots = Vec::new();
         let inner = py.detach(|| spec.build_inner(&mut slots));
-        let inner = Self::settle(&slots, inner)?;
-        Ok(Self {
-            inner: Mutex::new(inner),
-            spec,
-            slots: Mutex::new(slots),
-        })
-    }
-
-    /// Replaces the condition at one end.
-    fn replace_end(&self, py: Python<'_>, side: Side, end: Boundary) -> PyResult<()> {
-        let mut new_slots = Vec::new();
-        let boxed = end.spec.boxed::<PyModel>(&mut new_slots);
-        self.with(py, move |s| {
-            each!(s, s => match side {
-                Side::Left => s.set_inlet(boxed),
-                Side::Right => s.set_outlet(boxed),
-            })
-        })?;
-        self.slots
-            .lock()
-            .map_err(|_| configuration("the solver was poisoned by a panic"))?
-            .extend(new_slots);
-        Ok(())
-    }
-
-    /// The result, with a callable's exception first.
-    fn settle<T>(slots: &[ErrorSlot], r: Result<T, Error>) -> PyResult<T> {
-        if let Some(e) = take_callback_error(slots) {
-            return Err(e);
-        }
-        r.map_err(to_py)
-    }
-
-    /// Runs `f` on the solver without the GIL.
-    fn with<R: Send>(
-        &self,
-        py: Python<'_>,
-        f: impl FnOnce(&mut Inner) -> Result<R, Error> + Send,
-    ) -> PyResult<R> {
-        let r = py.detach(|| {
-            let mut inner = crate::errors::acquire(&self.inner)?;
-            f(&mut inner)
-        });
-        let slots = self
-            .slots
-            .lock()
-            .map_err(|_| configuration("the solver was poisoned by a panic"))?;
-        Self::settle(&slots, r)
+        let inner = Simulation::settle(&slots, inner)?;
+        Ok(PyClassInitializer::from(Simulation::new(inner, slots)).add_subclass(Self { spec }))
     }
 }
 
@@ -502,9 +438,9 @@ impl Solver {
         py: Python<'_>,
         args: &Bound<'_, pyo3::types::PyTuple>,
         kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<Self> {
+    ) -> PyResult<PyClassInitializer<Self>> {
         let spec: SolverSpec = py.get_type::<SolverSpec>().call(args, kwargs)?.extract()?;
-        Self::from_spec(py, spec)
+        Self::initializer(py, spec)
     }
 
     /// The specification it was built from (ends replaced later by
@@ -514,215 +450,83 @@ impl Solver {
         self.spec.clone()
     }
 
-    /// The current time.
-    #[getter]
-    fn time(&self, py: Python<'_>) -> PyResult<f64> {
-        self.with(py, |s| Ok(each!(s, s => s.time())))
-    }
-
-    /// Steps taken.
-    #[getter]
-    fn steps(&self, py: Python<'_>) -> PyResult<usize> {
-        self.with(py, |s| Ok(each!(s, s => s.steps())))
-    }
-
-    /// The last time step.
-    #[getter]
-    fn last_time_step(&self, py: Python<'_>) -> PyResult<f64> {
-        self.with(py, |s| Ok(each!(s, s => s.last_time_step())))
-    }
-
-    /// Degrees of freedom (2 per basis function per element).
-    #[getter]
-    fn degrees_of_freedom(&self, py: Python<'_>) -> PyResult<usize> {
-        self.with(py, |s| Ok(each!(s, s => s.degrees_of_freedom())))
-    }
-
     /// The mesh's nodes, a numpy array.
     #[getter]
-    fn nodes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
-        let v = self.with(py, |s| Ok(each!(s, s => s.mesh().nodes().to_vec())))?;
+    fn nodes<'py>(
+        slf: PyRef<'py, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        let v = slf.as_super().with(
+            py,
+            |s| each_sim!(s, s => Ok(s.vessel(0)?.mesh().nodes().to_vec())),
+        )?;
         Ok(numpy::PyArray1::from_vec(py, v))
     }
 
     /// Blood volume in the vessel, the integral of A over [0, L].
-    fn volume(&self, py: Python<'_>) -> PyResult<f64> {
-        self.with(py, |s| Ok(each!(s, s => s.volume())))
-    }
-
-    /// Advances to time t (explicit steps); returns the run's report.
-    /// ``progress`` prints a line every 5 s; Ctrl-C stops the run (the
-    /// solver keeps its last step) and raises KeyboardInterrupt.
-    #[pyo3(signature = (t, progress = false))]
-    fn advance_to<'py>(
-        &self,
-        py: Python<'py>,
-        t: f64,
-        progress: bool,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        let mut obs = PyObserver::new(progress, "advance_to");
-        let r = self.with(py, |s| each!(s, s => s.advance_to_with(t, &mut obs)));
-        run_report(py, &obs.result(r)?)
-    }
-
-    /// Takes n explicit steps.
-    fn advance_steps<'py>(&self, py: Python<'py>, n: usize) -> PyResult<Bound<'py, PyDict>> {
-        let r = self.with(py, |s| each!(s, s => s.advance_steps(n)))?;
-        run_report(py, &r)
-    }
-
-    /// The steady state by Newton's method with pseudo-transient
-    /// continuation (tolerance: relative residual per unit time, default
-    /// 1e-10, or the round-off floor if larger); returns Newton's report.
-    #[pyo3(signature = (tolerance = None, max_iterations = None))]
-    fn steady<'py>(
-        &self,
-        py: Python<'py>,
-        tolerance: Option<f64>,
-        max_iterations: Option<usize>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        let newton = newton(tolerance, max_iterations).py()?;
-        let r = self.with(py, |s| each!(s, s => newton.solve(s)))?;
-        newton_report(py, &r)
-    }
-
-    /// Explicit time marching until the relative change per unit time is
-    /// below ``tolerance`` (default 1e-8); reaching the time ``max_time``
-    /// (absolute, default 100 time units) first is an error.
-    #[pyo3(signature = (tolerance = None, max_time = None, progress = false))]
-    fn run_to_steady<'py>(
-        &self,
-        py: Python<'py>,
-        tolerance: Option<f64>,
-        max_time: Option<f64>,
-        progress: bool,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        let d = SteadyCriterion::default();
-        let c = SteadyCriterion {
-            tolerance: tolerance.unwrap_or(d.tolerance),
-            max_time: max_time.unwrap_or(d.max_time),
-        };
-        let mut obs = PyObserver::new(progress, "run_to_steady");
-        let r = self.with(py, |s| each!(s, s => s.run_to_steady_with(c, &mut obs)));
-        run_report(py, &obs.result(r)?)
-    }
-
-    /// Cardiac cycles until the ``measure`` is below ``tolerance`` at every
-    /// probe (default 1 mmHg in Pa, 133.322: give it in your units).
-    /// ``measure="distance"`` (the default) bounds the distance from the
-    /// periodic state estimated from the last two RMS pressure changes
-    /// between cycles (at least three cycles; unlike the change alone, it
-    /// accounts for a slowly charging Windkessel's remaining charge);
-    /// ``"change"`` the last change itself (openBF's test). The
-    /// report has ``periodic_change`` and, from the third cycle,
-    /// ``periodic_distance``. Without probes, the inlet, middle and outlet
-    /// are probed; after the run the probes hold the last cycle.
-    #[pyo3(signature = (tolerance = None, max_cycles = None, samples_per_cycle = None,
-        period = None, progress = false, *, measure = "distance"))]
-    #[allow(clippy::too_many_arguments)]
-    fn run_periodic<'py>(
-        &self,
-        py: Python<'py>,
-        tolerance: Option<f64>,
-        max_cycles: Option<usize>,
-        samples_per_cycle: Option<usize>,
-        period: Option<f64>,
-        progress: bool,
-        measure: &str,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        let c = periodic(tolerance, max_cycles, samples_per_cycle, period, measure)?;
-        let mut obs = PyObserver::new(progress, "run_periodic");
-        let r = self.with(py, |s| each!(s, s => s.run_periodic_with(c, &mut obs)));
-        run_report(py, &obs.result(r)?)
+    fn volume(slf: PyRef<'_, Self>, py: Python<'_>) -> PyResult<f64> {
+        slf.as_super().volume_in(py, 0)
     }
 
     /// Replaces the inlet's condition between runs (the state is kept; the
     /// new end starts from it): a steady inflow to settle, say, then the
     /// periodic one.
-    fn set_inlet(&self, py: Python<'_>, inlet: Boundary) -> PyResult<()> {
-        self.replace_end(py, Side::Left, inlet)
+    fn set_inlet(slf: PyRef<'_, Self>, py: Python<'_>, inlet: Boundary) -> PyResult<()> {
+        slf.as_super()
+            .set_boundary_in(py, 0, Side::Left, &inlet.spec)
     }
 
     /// Replaces the outlet's condition between runs.
-    fn set_outlet(&self, py: Python<'_>, outlet: Boundary) -> PyResult<()> {
-        self.replace_end(py, Side::Right, outlet)
+    fn set_outlet(slf: PyRef<'_, Self>, py: Python<'_>, outlet: Boundary) -> PyResult<()> {
+        slf.as_super()
+            .set_boundary_in(py, 0, Side::Right, &outlet.spec)
     }
 
     /// The represented state at z: a dict of z, area, flow, velocity,
     /// pressure.
-    fn evaluate<'py>(&self, py: Python<'py>, z: f64) -> PyResult<Bound<'py, PyDict>> {
-        let s = self.with(py, |s| each!(s, s => s.evaluate(z)))?;
-        sample_dict(py, &s)
+    fn evaluate<'py>(
+        slf: PyRef<'py, Self>,
+        py: Python<'py>,
+        z: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        slf.as_super().evaluate_in(py, 0, z)
     }
 
     /// ``n`` equally spaced samples over [0, L] as a Table (z, area, flow,
     /// velocity, pressure).
     #[pyo3(signature = (n = 601))]
-    fn sample(&self, py: Python<'_>, n: usize) -> PyResult<Table> {
-        let s = self.with(py, |s| each!(s, s => s.sample(n)))?;
-        Ok(samples_table(py, &s))
+    fn sample(slf: PyRef<'_, Self>, py: Python<'_>, n: usize) -> PyResult<Table> {
+        slf.as_super().sample_in(py, 0, n)
     }
 
     /// Samples at the given positions as a Table.
-    fn sample_at(&self, py: Python<'_>, z: Vec<f64>) -> PyResult<Table> {
-        let s = self.with(
-            py,
-            |s| each!(s, s => z.iter().map(|&z| s.evaluate(z)).collect::<Result<Vec<_>, _>>()),
-        )?;
-        Ok(samples_table(py, &s))
+    fn sample_at(slf: PyRef<'_, Self>, py: Python<'_>, z: Vec<f64>) -> PyResult<Table> {
+        slf.as_super().sample_at_in(py, 0, z)
     }
 
     /// Adds a probe at z recording every ``every`` steps; returns its index
     /// (names are unique: ``probes()`` is a dict by name).
     #[pyo3(signature = (name, z, every = 1))]
-    fn add_probe(&self, py: Python<'_>, name: String, z: f64, every: usize) -> PyResult<usize> {
-        self.with(py, |s| {
-            each!(s, s => {
-                crate::network::unique_probe(s.probes(), &name)?;
-                s.add_probe(name, z, every)
-            })
-        })
-    }
-
-    /// Probes named inlet, mid, outlet.
-    #[pyo3(signature = (every = 1))]
-    fn add_standard_probes(&self, py: Python<'_>, every: usize) -> PyResult<()> {
-        self.with(py, |s| each!(s, s => s.add_standard_probes(every)))
-    }
-
-    /// Removes the probes.
-    fn clear_probes(&self, py: Python<'_>) -> PyResult<()> {
-        self.with(py, |s| {
-            each!(s, s => s.clear_probes());
-            Ok(())
-        })
-    }
-
-    /// The probes' records: a dict of name -> Table (t, pressure, flow,
-    /// area, velocity).
-    fn probes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let series = self.with(py, |s| Ok(each!(s, s => s.probes().to_vec())))?;
-        crate::network::probes_dict(py, &series)
-    }
-
-    /// The solution's coefficients (DG modes, then auxiliary unknowns), a
-    /// numpy array.
-    fn state_vector<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
-        let v = self.with(py, |s| Ok(each!(s, s => s.state_vector().to_vec())))?;
-        Ok(numpy::PyArray1::from_vec(py, v))
-    }
-
-    /// Replaces the state (same length as ``state_vector()``).
-    fn set_state_vector(&self, py: Python<'_>, u: Vec<f64>) -> PyResult<()> {
-        self.with(py, |s| each!(s, s => s.set_state_vector(&u)))
+    fn add_probe(
+        slf: PyRef<'_, Self>,
+        py: Python<'_>,
+        name: String,
+        z: f64,
+        every: usize,
+    ) -> PyResult<usize> {
+        slf.as_super().add_probe_in(py, 0, name, z, every)
     }
 
     /// The value of an end's auxiliary unknown, by side ("inlet" or
     /// "outlet") and name: a Windkessel's ``"capacitor_pressure"``; None if
     /// that end has no unknown of the name.
-    fn auxiliary(&self, py: Python<'_>, side: &str, name: &str) -> PyResult<Option<f64>> {
-        let side = crate::network::side(side)?;
-        self.with(py, |s| Ok(each!(s, s => s.auxiliary(side, name))))
+    fn auxiliary(
+        slf: PyRef<'_, Self>,
+        py: Python<'_>,
+        side: &str,
+        name: &str,
+    ) -> PyResult<Option<f64>> {
+        slf.as_super().auxiliary_in(py, 0, side, name)
     }
 
     /// The 2D velocity field u_z, u_r over (z, r) from the current state:
@@ -732,49 +536,27 @@ impl Solver {
     /// NaN (their errors in ``gaps``).
     #[pyo3(signature = (nz = 121, nr = 21, reconstruction = "kinematic", z = None))]
     fn radial_field(
-        &self,
+        slf: PyRef<'_, Self>,
         py: Python<'_>,
         nz: usize,
         nr: usize,
         reconstruction: &str,
         z: Option<Vec<f64>>,
     ) -> PyResult<RadialField> {
-        let method: ReconstructionMethod = reconstruction.parse().py()?;
-        let length = bloodflow1d::physics::geometry::Geometry::length(&self.spec.vessel.geometry);
-        let z = match z {
-            Some(z) => z,
-            None if nz >= 2 => (0..nz)
-                .map(|i| length * i as f64 / (nz - 1) as f64)
-                .collect(),
-            None => {
-                return Err(to_py(
-                    bloodflow1d::ParameterError::new("nz", nz as f64, "at least 2 sections").into(),
-                ));
-            }
-        };
-        let closure = self.spec.vessel.closure;
-        let nu = self.spec.vessel.fluid.kinematic_viscosity();
-        let (field, gaps) = self.with(py, |s| {
-            each!(s, s => {
-                let sections = s.sections(&z)?;
-                let pressure = z
-                    .iter()
-                    .map(|&z| s.evaluate(z).map(|e| e.pressure))
-                    .collect::<Result<Vec<_>, _>>()?;
-                let recon = method.reconstruction(closure, nu, length.as_f64())?;
-                RsField::from_sections_skipping_resonances(&recon, &sections, &pressure, nr)
-            })
-        })?;
-        Ok(RadialField {
-            field,
-            gaps: gaps.into_iter().map(|e| e.to_string()).collect(),
-        })
+        slf.as_super()
+            .radial_field_in(py, 0, nz, nr, reconstruction, z)
     }
 
     /// Writes ``n`` samples (z, A, Q, U, p) to a CSV file.
     #[pyo3(signature = (path, n = 601))]
-    fn write_csv(&self, py: Python<'_>, path: std::path::PathBuf, n: usize) -> PyResult<()> {
-        self.with(py, |s| each!(s, s => s.write_csv(&path, n)))
+    fn write_csv(
+        slf: PyRef<'_, Self>,
+        py: Python<'_>,
+        path: std::path::PathBuf,
+        n: usize,
+    ) -> PyResult<()> {
+        slf.as_super()
+            .with(py, |s| each_sim!(s, s => s.vessel(0)?.write_csv(&path, n)))
     }
 
     fn __repr__(&self) -> String {
@@ -790,6 +572,13 @@ pub struct RadialField {
     /// Messages of the sections skipped at a resonance.
     #[pyo3(get)]
     gaps: Vec<String>,
+}
+
+impl RadialField {
+    /// A field with the messages of the sections skipped at a resonance.
+    pub fn new(field: RsField<f64>, gaps: Vec<String>) -> Self {
+        Self { field, gaps }
+    }
 }
 
 fn grid<'py>(

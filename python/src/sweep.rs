@@ -543,7 +543,7 @@ pub fn sweep_periodic(
                 ok[i] = true;
                 errors.push(None);
                 curves.push(match &row.waveforms {
-                    Some(w) => Some(crate::network::probes_dict(py, w)?.into_any().unbind()),
+                    Some(w) => Some(crate::simulation::probes_dict(py, w)?.into_any().unbind()),
                     None => None,
                 });
             }

@@ -94,3 +94,31 @@ def test_radial_field_of_a_uniform_vessel_has_the_power_law_profile():
     assert np.abs(field.radial[:, 0]).max() < 1e-12 * scale
     assert np.abs(field.radial[:, -1]).max() < 1e-12 * scale
     assert (field.radial <= 1e-12 * scale).all() and field.radial.min() < 0
+
+
+def test_one_driver_for_both_kinds():
+    """Solver and NetworkSolver share Simulation's runs and state; a network
+    gets what one vessel has: marching to the steady state, the state vector,
+    the radial field of any of its vessels."""
+    q = 1e-5
+    net = bifurcation(q)
+    assert isinstance(net, bf.Simulation) and isinstance(
+        bf.Solver(sqrt_wall_vessel(0.1, 5e-3, 5e5, 5e-4), elements=4,
+                  inlet=bf.Boundary.flow(1e-6), outlet=bf.Boundary.pressure(0.0)),
+        bf.Simulation)
+    newton = bifurcation(q)
+    newton.steady()
+    u = newton.state_vector()
+    assert u.shape == net.state_vector().shape
+    net.set_state_vector(u)
+    assert net.evaluate("d1", 0.085)["pressure"] == pytest.approx(
+        newton.evaluate("d1", 0.085)["pressure"], rel=1e-12)
+    field = newton.radial_field("d1", nz=5, nr=9)
+    assert field.axial.shape == (5, 9) and field.gaps == []
+    for i in range(5):
+        s = newton.evaluate("d1", float(field.z[i]))
+        # gamma 9: the axis velocity is (gamma + 2)/gamma times the mean
+        assert field.axial[i, 0] == pytest.approx(s["velocity"] * 11 / 9, rel=1e-10)
+        assert field.radial[i, 0] == 0.0
+    with pytest.raises(bf.ConfigurationError, match="no vessel `d3`"):
+        newton.radial_field("d3")

@@ -55,6 +55,18 @@ pub enum AnyModel<T: Real, G, W: WallLaw<T>, C> {
     Custom(CustomModel<T, W>),
 }
 
+impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> AnyModel<T, G, W, C> {
+    /// The vessel data of a shipped model (`None` for a custom one, whose
+    /// data are its own).
+    pub fn vessel(&self) -> Option<&Vessel<T, G, W, C>> {
+        match self {
+            Self::Classical(m) => Some(m.vessel()),
+            Self::Extended(m) => Some(m.vessel()),
+            Self::Custom(_) => None,
+        }
+    }
+}
+
 impl<T: Real, G, W: WallLaw<T>, C> core::fmt::Debug for AnyModel<T, G, W, C>
 where
     ClassicalModel<T, G, W, C>: core::fmt::Debug,
