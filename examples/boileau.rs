@@ -390,7 +390,7 @@ fn run_openbf(o: &Options) -> Result<Outcome, Box<dyn std::error::Error>> {
         r0 * (1.0 + first.diastolic_pressure * r0 / (4.0 / 3.0 * v.young_modulus * h0))
     };
     let (sites, radii) = if o.case == "ibif" {
-        let (l0, l1) = (net.model(0).length(), net.model(1).length());
+        let (l0, l1) = (net.model(0)?.length(), net.model(1)?.length());
         net.add_probe(0, "aorta_mid", l0 / 2.0, 1)?;
         net.add_probe(0, "aorta_end", l0, 1)?;
         net.add_probe(1, "iliac_mid", l1 / 2.0, 1)?;
@@ -400,7 +400,7 @@ fn run_openbf(o: &Options) -> Result<Outcome, Box<dyn std::error::Error>> {
             vec![parent, parent, daughter],
         )
     } else {
-        let l = net.model(0).length();
+        let l = net.model(0)?.length();
         for (name, z) in [("in", 0.0), ("mid", l / 2.0), ("out", l)] {
             net.add_probe(0, name, z, 1)?;
         }

@@ -58,7 +58,7 @@ fn pressures(s: &mut NetworkSolver<f64, Model>, t: f64) -> Vec<f64> {
     s.advance_to(t).unwrap();
     (0..s.vessel_count())
         .flat_map(|i| {
-            let l = s.model(i).length();
+            let l = s.model(i).unwrap().length();
             (0..5)
                 .map(|k| s.evaluate(i, l * k as f64 / 4.0).unwrap().pressure)
                 .collect::<Vec<_>>()
@@ -75,7 +75,7 @@ fn multirate_conserves_volume_at_every_macro_step() {
     let mut worst = (0.0f64, 0.0f64);
     while s.time() < 0.08 {
         s.step().unwrap();
-        let entered = s.flux_integrals(0).0[0].abs().max(1e-15);
+        let entered = s.flux_integrals(0).unwrap().0[0].abs().max(1e-15);
         worst.0 = worst.0.max(junction_imbalance(&s) / entered);
         let balance = total_volume(&s) - v0 - boundary_inflow(&s);
         worst.1 = worst.1.max(balance.abs() / v0);

@@ -177,7 +177,7 @@ fn aortic_bifurcation_conserves_mass_at_every_step_and_reaches_the_periodic_stat
     let mut worst = (0.0f64, 0.0f64);
     while s.time() < 0.3 * period {
         s.step().unwrap();
-        let passed = s.flux_integrals(0).0[0].abs().max(1e-12);
+        let passed = s.flux_integrals(0).unwrap().0[0].abs().max(1e-12);
         worst.0 = worst.0.max(junction_imbalance(&s) / passed);
         let balance = total_volume(&s) - v0 - boundary_inflow(&s);
         worst.1 = worst.1.max(balance.abs() / v0);
@@ -589,8 +589,21 @@ fn a_network_runs_to_its_steady_state_and_keeps_a_newton_workspace() {
     let samples = solved.sample(1, 5).unwrap();
     assert_eq!(samples.len(), 5);
     assert_eq!(samples[4], solved.evaluate(1, 8.5e-2).unwrap());
+    // a bad vessel (or junction) index is a typed error everywhere
     assert!(solved.sample(3, 5).is_err());
     assert!(solved.vessel(3).is_err());
+    assert!(solved.evaluate(7, 0.0).is_err());
+    assert!(solved.flux_integrals(7).is_err());
+    assert!(solved.volume(7).is_err());
+    assert!(solved.operator(7).is_err());
+    assert!(solved.model(7).is_err());
+    assert!(solved.auxiliary(7, Side::Left, "flux_integral_0").is_err());
+    assert!(solved.add_probe(7, "p", 0.0, 1).is_err());
+    assert!(solved.junction_label(1).is_err());
+    assert_eq!(
+        solved.junction_label(0).unwrap(),
+        "parent outlet, d1 inlet, d2 inlet"
+    );
 }
 
 /// Counts stages.

@@ -110,7 +110,7 @@ proptest! {
         let mut s = build(&tree, Waveform::from(0.0));
         s.advance_steps(200).unwrap();
         for i in 0..s.vessel_count() {
-            let model = s.model(i);
+            let model = s.model(i).unwrap();
             let l = model.length();
             let a0 = model.reference_area(&model.point(0.0));
             let c0 = model.eigenvalues(&State::new(a0, 0.0), &model.point(0.0))[1];
@@ -135,7 +135,7 @@ proptest! {
             balance = total_volume(&s) - v0 - boundary_inflow(&s);
             worst = worst.max(balance.abs() / v0);
         }
-        let entered = s.flux_integrals(0).0[0];
+        let entered = s.flux_integrals(0).unwrap().0[0];
         prop_assert!(entered > 0.0, "the pulse entered");
         // relative to the total volume, and at the end to what entered
         prop_assert!(worst <= 1e-10, "volume balance {worst:e}");

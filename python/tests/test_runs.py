@@ -3,6 +3,7 @@ and Ctrl-C stopping a run with the solver's state kept."""
 
 import _thread
 import math
+import signal
 import threading
 
 import pytest
@@ -81,11 +82,18 @@ def test_a_periodic_run_reports_every_cycle(capfd):
 
 def test_ctrl_c_stops_a_run_and_keeps_the_state():
     solver = cca_solver(bf.PeriodicSpline.read(OPENBF / "cca_inlet.dat"))
-    timer = threading.Timer(0.3, _thread.interrupt_main)
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        solver.advance_to(1e3)  # far longer than the test waits
-    timer.join()
+    # Python's own Ctrl-C handler, also where the suite was started with
+    # SIGINT ignored (a background job), in which case interrupt_main would
+    # do nothing
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        timer = threading.Timer(0.3, _thread.interrupt_main)
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            solver.advance_to(1e3)  # far longer than the test waits
+        timer.join()
+    finally:
+        signal.signal(signal.SIGINT, previous)
     t = solver.time
     assert 0.0 < t < 1e3
     solver.advance_steps(1)  # still usable

@@ -27,7 +27,7 @@ use crate::numerics::time::{
 use crate::physics::loss::TwoPort;
 use crate::physics::model::Model;
 use crate::solver::builder::{DEFAULT_CFL, SolverBuilder};
-use crate::solver::{Sample, Simulation, VesselView};
+use crate::solver::{Sample, Simulation};
 
 /// A vessel of a network under construction, by its index.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -367,20 +367,16 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
         self.system.topology()
     }
 
-    /// Vessel `i`'s DG operator (its model, mesh and degree).
-    ///
-    /// # Panics
-    ///
-    /// If `i` is not a vessel index (`0..vessel_count()`; find one by name
-    /// with [`Simulation::vessel_index`]; [`Simulation::vessel`] returns an
-    /// error instead).
-    pub fn operator(&self, i: usize) -> &DgOperator<T, M, F, S> {
-        self.system.vessels()[i].operator()
+    /// Vessel `i`'s DG operator (its model, mesh and degree); a bad index
+    /// is a typed error (find an index by name with
+    /// [`Simulation::vessel_index`]).
+    pub fn operator(&self, i: usize) -> Result<&DgOperator<T, M, F, S>, Error> {
+        Ok(self.vessel(i)?.operator())
     }
 
-    /// Vessel `i`'s model (panics as [`NetworkSolver::operator`]).
-    pub fn model(&self, i: usize) -> &M {
-        self.operator(i).law()
+    /// Vessel `i`'s model (see [`NetworkSolver::operator`]).
+    pub fn model(&self, i: usize) -> Result<&M, Error> {
+        Ok(self.vessel(i)?.model())
     }
 
     /// A, Q, U and p in vessel `i` at z in [0, L_i].
@@ -394,13 +390,13 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
     }
 
     /// The discrete state (A, Q) of vessel `i` and its z-derivative at z
-    /// (see [`VesselView::state_at`]).
+    /// (see [`crate::solver::VesselView::state_at`]).
     pub fn state_at(&self, i: usize, z: T) -> Result<(State<T>, State<T>), Error> {
         self.vessel(i)?.state_at(z)
     }
 
     /// The boundary state at vessel `i`'s end on `side`, a boundary of the
-    /// network (see [`VesselView::end_sample`]).
+    /// network (see [`crate::solver::VesselView::end_sample`]).
     pub fn end_sample(&self, i: usize, side: Side) -> Result<Sample<T>, Error> {
         self.vessel(i)?.end_sample(side)
     }
@@ -412,40 +408,21 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
     }
 
     /// Vessel `i`'s volume ∫ A dz.
-    ///
-    /// # Panics
-    ///
-    /// If `i` is not a vessel index (as for [`NetworkSolver::operator`]).
-    pub fn volume(&self, i: usize) -> T {
-        self.vessel_or_panic(i).volume()
+    pub fn volume(&self, i: usize) -> Result<T, Error> {
+        Ok(self.vessel(i)?.volume())
     }
 
     /// The auxiliary unknown `name` of vessel `i`'s end on `side` (a
     /// Windkessel's `"capacitor_pressure"`, or the flux integrals); `None`
-    /// if there is none (or `i` is not a vessel index).
-    pub fn auxiliary(&self, i: usize, side: Side, name: &str) -> Option<T> {
-        self.vessel(i).ok()?.auxiliary(side, name)
+    /// if the end has none.
+    pub fn auxiliary(&self, i: usize, side: Side, name: &str) -> Result<Option<T>, Error> {
+        Ok(self.vessel(i)?.auxiliary(side, name))
     }
 
     /// The time integrals, since t = 0, of the fluxes through vessel `i`'s
-    /// two ends (see [`VesselView::flux_integrals`]). Panics as
-    /// [`NetworkSolver::operator`].
-    pub fn flux_integrals(&self, i: usize) -> (State<T>, State<T>) {
-        self.vessel_or_panic(i).flux_integrals()
-    }
-
-    /// Vessel `i`, panicking on a bad index (for the accessors that have
-    /// always panicked).
-    fn vessel_or_panic(
-        &self,
-        i: usize,
-    ) -> VesselView<'_, T, NetworkSemidiscretization<T, M, F, S>> {
-        assert!(
-            i < self.vessel_count(),
-            "vessel index {i} of a network of {}",
-            self.vessel_count()
-        );
-        self.vessel_unchecked(i)
+    /// two ends (see [`crate::solver::VesselView::flux_integrals`]).
+    pub fn flux_integrals(&self, i: usize) -> Result<(State<T>, State<T>), Error> {
+        Ok(self.vessel(i)?.flux_integrals())
     }
 
     /// The last solution of every junction, and the largest iterations and
@@ -469,10 +446,12 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
         self.system.element_flow(j, &self.u)
     }
 
-    /// The ends that meet at junction `j`, as `parent outlet, d1 inlet, ...`
-    /// (panics if `j` is not a junction index).
-    pub fn junction_label(&self, j: usize) -> String {
-        self.topology().junction_label(j, &self.names)
+    /// The ends that meet at junction `j`, as `parent outlet, d1 inlet, ...`.
+    pub fn junction_label(&self, j: usize) -> Result<String, Error> {
+        if j >= self.topology().junctions().len() {
+            return Err(ParameterError::new("junction", j as f64, "a junction index").into());
+        }
+        Ok(self.topology().junction_label(j, &self.names))
     }
 
     /// Adds a probe in vessel `i` at z in [0, L_i], recording every

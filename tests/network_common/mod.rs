@@ -7,13 +7,13 @@ use bloodflow1d::solver::network::NetworkSolver;
 
 /// Σ over the vessels of ∫ A dz.
 pub fn total_volume<M: Model<f64>>(s: &NetworkSolver<f64, M>) -> f64 {
-    (0..s.vessel_count()).map(|i| s.volume(i)).sum()
+    (0..s.vessel_count()).map(|i| s.volume(i).unwrap()).sum()
 }
 
 /// The volume that entered through an end since t = 0 (the inflow at an
 /// inlet, minus the outflow at an outlet).
 pub fn entered<M: Model<f64>>(s: &NetworkSolver<f64, M>, vessel: usize, side: Side) -> f64 {
-    let (left, right) = s.flux_integrals(vessel);
+    let (left, right) = s.flux_integrals(vessel).unwrap();
     match side {
         Side::Left => left[0],
         Side::Right => -right[0],
