@@ -3,6 +3,7 @@
 
 mod common;
 
+use bloodflow1d::numerics::time::TimeStep;
 use bloodflow1d::prelude::*;
 use common::cases::{E, H, NU, RHO, SIGMA, stenosis};
 
@@ -193,4 +194,33 @@ fn non_physical_run_stops_with_where_and_when() {
         let text = std::fs::read_to_string(&path).unwrap();
         assert!(!text.to_lowercase().contains("nan"), "NaN in output");
     }
+}
+
+/// A step too large for the mesh goes non-physical; the same solver
+/// recovers once given a usable step (`set_time_step`), and an unusable
+/// rule is refused by name.
+#[test]
+fn a_solver_recovers_from_a_too_large_step() {
+    // the paper's 50 % case on 40 P1 elements: the CFL step is about 5e-5 s
+    let mut s = builder()
+        .elements(40)
+        .degree(1)
+        .fixed_time_step(2e-3)
+        .build()
+        .unwrap();
+    let err = s.advance_steps(200).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            Error::NonPhysicalState { .. } | Error::Boundary { .. } | Error::InvalidTimeStep { .. }
+        ),
+        "{err}"
+    );
+    let t = s.time();
+    builder_param(s.set_time_step(TimeStep::Cfl(1.5)), "cfl", 1.5);
+    builder_param(s.set_time_step(TimeStep::Fixed(0.0)), "time_step", 0.0);
+    s.set_time_step(TimeStep::Cfl(0.5)).unwrap();
+    s.advance_steps(100).unwrap();
+    assert!(s.time() > t);
+    assert!(s.evaluate(3.0).unwrap().area > 0.0);
 }

@@ -547,7 +547,7 @@ fn soft_bifurcation(q: f64, r: f64) -> (NetworkSolver<f64, Tapered>, [VesselId; 
 fn a_network_runs_to_its_steady_state_and_keeps_a_newton_workspace() {
     // about the daughters' characteristic impedance, so that waves leave
     let (q, r) = (8.0e-6, 8.0e7);
-    let (mut marched, [_, seg1, seg2]) = soft_bifurcation(q, r);
+    let (mut marched, [_, d1, d2]) = soft_bifurcation(q, r);
     let report = marched
         .run_to_steady(SteadyCriterion {
             tolerance: 1e-9,
@@ -559,18 +559,19 @@ fn a_network_runs_to_its_steady_state_and_keeps_a_newton_workspace() {
     SteadySolver::default()
         .solve_with(&mut solved, &mut workspace)
         .unwrap();
-    for d in [seg1, seg2] {
+    for d in [d1, d2] {
+        // each daughter carries half the inflow (symmetry); the outlet's
+        // own law p = R Q holds at its end state by construction, so the
+        // pressure is not a check
         let out = marched.end_sample(d.0, Side::Right).unwrap();
         eprintln!(
-            "marched {} steps to t = {:.3}: daughter outlet Q = {:.6}, p = {:.4} (R Q/2 = {:.4})",
+            "marched {} steps to t = {:.3}: daughter outlet Q = {:.6e} (Q/2 = {:.6e})",
             report.steps,
             report.t,
             out.flow,
-            out.pressure,
-            r * q / 2.0
+            q / 2.0
         );
         assert!((out.flow / (q / 2.0) - 1.0).abs() < 1e-6);
-        assert!((out.pressure / (r * q / 2.0) - 1.0).abs() < 1e-6);
     }
     let (pm, pn) = (
         marched.evaluate(0, 0.0).unwrap().pressure,
@@ -734,7 +735,11 @@ fn the_radial_field_of_a_vessel_of_a_network() {
 }
 
 /// `Sweep::steady` over networks: 100 inflows into the sv bifurcation with
-/// resistance outlets; each daughter carries half the inflow at p = R Q/2.
+/// resistance outlets R; each daughter carries half the inflow (symmetry),
+/// the inlet pressure is that of rigid Poiseuille tubes (R q/2 + 8 π μ L
+/// Q/A² per segment + the junction's Bernoulli jump ρ (U1² - U0²)/2 of the
+/// total pressure; the walls are near-rigid, p/β' < 1e-5), and the
+/// warm-started sweep's answers equal cold solves of the same cases.
 #[test]
 fn a_sweep_of_networks() {
     use bloodflow1d::solver::sweep::Sweep;
@@ -747,14 +752,36 @@ fn a_sweep_of_networks() {
             |&q| Ok(sv_bifurcation_with_resistances(q, r).0),
             |&q, net, _| {
                 let out = net.end_sample(1, Side::Right)?;
-                Ok((q, out.flow, out.pressure))
+                Ok((q, out.flow, net.evaluate(0, 0.0)?.pressure))
             },
         )
         .unwrap();
     assert_eq!(results.len(), 100);
-    for result in results {
-        let (q, flow, p) = result.unwrap();
+    let results: Vec<(f64, f64, f64)> = results.into_iter().map(Result::unwrap).collect();
+    for &(q, flow, _) in &results {
         assert!((flow / (q / 2.0) - 1.0).abs() < 1e-8, "{q}: {flow}");
-        assert!((p / (r * q / 2.0) - 1.0).abs() < 1e-8, "{q}: {p}");
+    }
+    let (mu, rho) = (0.04, 1.06);
+    let (l0, a0, l1, a1) = (8.6, 2.32352192659501, 8.5, 1.13097335529233);
+    let poiseuille = |q: f64| {
+        let qd = q / 2.0;
+        let drops = 8.0 * std::f64::consts::PI * mu * (l0 * q / (a0 * a0) + l1 * qd / (a1 * a1));
+        r * qd + drops + 0.5 * rho * ((qd / a1).powi(2) - (q / a0).powi(2))
+    };
+    let worst = results
+        .iter()
+        .map(|&(q, _, p)| (p / poiseuille(q) - 1.0).abs())
+        .fold(0.0, f64::max);
+    eprintln!("sweep of 100 networks: inlet pressure within {worst:.1e} of rigid Poiseuille");
+    assert!(worst < 1e-6);
+    for k in [0, 57, 99] {
+        let (q, _, p_sweep) = results[k];
+        let (mut cold, _) = sv_bifurcation_with_resistances(q, r);
+        SteadySolver::default().solve(&mut cold).unwrap();
+        let p = cold.evaluate(0, 0.0).unwrap().pressure;
+        // both stop at Newton's residual target, from different starts
+        // (the neighbour's solution, rest): their states agree to what
+        // that target resolves (2e-8 of p here, through the stiff walls)
+        assert!((p_sweep / p - 1.0).abs() < 1e-7, "{q}: {p_sweep} vs {p}");
     }
 }

@@ -299,6 +299,47 @@ impl NetworkSolver {
         sim.sample_in(py, sim.vessel_index(vessel)?, n)
     }
 
+    /// Samples of a vessel (name or index) at the given positions as a
+    /// Table.
+    fn sample_at(
+        slf: PyRef<'_, Self>,
+        py: Python<'_>,
+        vessel: &Bound<'_, PyAny>,
+        z: Vec<f64>,
+    ) -> PyResult<Table> {
+        let sim = slf.as_super();
+        sim.sample_at_in(py, sim.vessel_index(vessel)?, z)
+    }
+
+    /// The value of an end's auxiliary unknown of a vessel (name or
+    /// index), by side ("inlet" or "outlet") and name: a Windkessel's
+    /// ``"capacitor_pressure"``; None if that end has no unknown of the
+    /// name.
+    fn auxiliary(
+        slf: PyRef<'_, Self>,
+        py: Python<'_>,
+        vessel: &Bound<'_, PyAny>,
+        side: &str,
+        name: &str,
+    ) -> PyResult<Option<f64>> {
+        let sim = slf.as_super();
+        sim.auxiliary_in(py, sim.vessel_index(vessel)?, side, name)
+    }
+
+    /// Replaces the condition at a boundary end of a vessel (name or
+    /// index; side "inlet" or "outlet") between runs (the state is kept;
+    /// the new end starts from it).
+    fn set_boundary(
+        slf: PyRef<'_, Self>,
+        py: Python<'_>,
+        vessel: &Bound<'_, PyAny>,
+        side: &str,
+        end: Boundary,
+    ) -> PyResult<()> {
+        let sim = slf.as_super();
+        sim.set_boundary_in(py, sim.vessel_index(vessel)?, parse_side(side)?, &end.spec)
+    }
+
     /// Blood volume in a vessel (name or index).
     fn volume(slf: PyRef<'_, Self>, py: Python<'_>, vessel: &Bound<'_, PyAny>) -> PyResult<f64> {
         let sim = slf.as_super();

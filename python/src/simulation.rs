@@ -213,14 +213,18 @@ impl Simulation {
         end: &EndSpec,
     ) -> PyResult<()> {
         let mut new_slots = Vec::new();
-        // the slots of the new end's callables are kept whatever happens
-        let slots = Mutex::new(&mut new_slots);
-        let r = self.with(py, |s| {
-            let mut slots = crate::errors::acquire(&slots)?;
-            each_sim!(s, s => s.set_boundary(i, side, end.boxed(&mut slots)).map(drop))
-        });
-        self.keep_slots(new_slots)?;
-        r
+        let slots = &mut new_slots;
+        let r = self.with(
+            py,
+            move |s| each_sim!(s, s => s.set_boundary(i, side, end.boxed(slots)).map(drop)),
+        );
+        // the new end's callables report into these from now on (kept only
+        // if the end was installed)
+        if let Some(e) = take_callback_error(&new_slots) {
+            return Err(e);
+        }
+        r?;
+        self.keep_slots(new_slots)
     }
 
     /// The radial field of vessel `i` (see ``Solver.radial_field``).
@@ -247,8 +251,9 @@ impl Simulation {
                 let (closure, nu) = (vessel.closure, vessel.fluid.kinematic_viscosity());
                 let z = match &z {
                     Some(z) => z.clone(),
+                    // the last section exactly at L (k L/(nz - 1) may round past it)
                     None if nz >= 2 => (0..nz)
-                        .map(|k| length * k as f64 / (nz - 1) as f64)
+                        .map(|k| if k == nz - 1 { length } else { length * k as f64 / (nz - 1) as f64 })
                         .collect(),
                     None => {
                         return Err(ParameterError::new("nz", nz as f64, "at least 2 sections").into());

@@ -11,23 +11,23 @@ from conftest import OPENBF
 R1, R2, C = 6.8e7, 3.1e9, 3.7e-10
 
 
-def sqrt_wall_vessel(length, radius, young, thickness):
+def sqrt_wall_vessel(length, radius, young, thickness, gamma=9.0):
     return bf.Vessel(
         bf.Geometry.uniform(length, radius),
         bf.Wall.thin_shell(thickness, young, 0.5, radius),
-        bf.PowerLawProfile(9.0),
+        bf.PowerLawProfile(gamma),
         bf.Fluid.with_dynamic_viscosity(1060.0, 4e-3),
     )
 
 
-def bifurcation(inflow, build=True):
+def bifurcation(inflow, build=True, daughter_gamma=9.0):
     net = bf.Network()
     parent = net.add_vessel("parent", bf.SolverSpec(
         sqrt_wall_vessel(0.086, 7.6e-3, 5e5, 9e-4), model="classical", elements=8,
         inlet=bf.Boundary.flow(inflow)))
     daughters = [
         net.add_vessel(name, bf.SolverSpec(
-            sqrt_wall_vessel(0.085, 5.5e-3, 7e5, 6.8e-4), model="extended", elements=8,
+            sqrt_wall_vessel(0.085, 5.5e-3, 7e5, 6.8e-4, daughter_gamma), model="extended", elements=8,
             outlet=bf.Boundary.windkessel(R1, R2, C)))
         for name in ("d1", "d2")
     ]
@@ -98,27 +98,34 @@ def test_radial_field_of_a_uniform_vessel_has_the_power_law_profile():
 
 def test_one_driver_for_both_kinds():
     """Solver and NetworkSolver share Simulation's runs and state; a network
-    gets what one vessel has: marching to the steady state, the state vector,
-    the radial field of any of its vessels."""
+    gets what one vessel has: the state vector, the ends' unknowns, replaced
+    ends and the radial field of any of its vessels."""
     q = 1e-5
-    net = bifurcation(q)
+    net = bifurcation(q, daughter_gamma=2.0)
     assert isinstance(net, bf.Simulation) and isinstance(
         bf.Solver(sqrt_wall_vessel(0.1, 5e-3, 5e5, 5e-4), elements=4,
                   inlet=bf.Boundary.flow(1e-6), outlet=bf.Boundary.pressure(0.0)),
         bf.Simulation)
-    newton = bifurcation(q)
+    newton = bifurcation(q, daughter_gamma=2.0)
     newton.steady()
     u = newton.state_vector()
     assert u.shape == net.state_vector().shape
     net.set_state_vector(u)
-    assert net.evaluate("d1", 0.085)["pressure"] == pytest.approx(
-        newton.evaluate("d1", 0.085)["pressure"], rel=1e-12)
+    # the steady unknowns replaced; the flux integrals kept (zero in both:
+    # neither has advanced in time)
+    np.testing.assert_array_equal(net.state_vector(), u)
+    # a steady RCR outlet: the capacitor at Q (R2) above the venous pressure 0
+    assert newton.auxiliary("d1", "outlet", "capacitor_pressure") == pytest.approx(
+        q / 2 * R2, rel=1e-6)
+    newton.set_boundary("d2", "outlet", bf.Boundary.pressure(0.0))
+    assert newton.auxiliary("d2", "outlet", "capacitor_pressure") is None
     field = newton.radial_field("d1", nz=5, nr=9)
     assert field.axial.shape == (5, 9) and field.gaps == []
     for i in range(5):
         s = newton.evaluate("d1", float(field.z[i]))
-        # gamma 9: the axis velocity is (gamma + 2)/gamma times the mean
-        assert field.axial[i, 0] == pytest.approx(s["velocity"] * 11 / 9, rel=1e-10)
+        # gamma 2 in the daughters (9 in the parent): the axis velocity is
+        # (gamma + 2)/gamma = 2 times the mean
+        assert field.axial[i, 0] == pytest.approx(2.0 * s["velocity"], rel=1e-10)
         assert field.radial[i, 0] == 0.0
     with pytest.raises(bf.ConfigurationError, match="no vessel `d3`"):
         newton.radial_field("d3")

@@ -192,7 +192,7 @@ impl Topology {
     /// The ends that meet at junction `j`, with the vessels named by
     /// `names`: `parent outlet, d1 inlet, ...` (panics if `j` is not a
     /// junction index).
-    pub fn junction_label(&self, j: usize, names: &[String]) -> String {
+    pub(crate) fn junction_label(&self, j: usize, names: &[String]) -> String {
         self.junctions[j]
             .iter()
             .map(|e| format!("{} {}", names[e.vessel], e.side.name()))

@@ -8,9 +8,13 @@
 //! with u^(0) = u^n and u^(s) = u^{n+1}. The named schemes ([`SspRk3`],
 //! [`SspRk2`], [`ForwardEuler`], [`ClassicalRk4`]) convert into tableaux; a
 //! user scheme is one more tableau. A [`StageHook`] runs after every stage
-//! (the place for limiters or positivity fixes). [`TimeLoop`] drives any
-//! [`SemiDiscretization`] with a [`TimeStep`] rule: the semi-discretisation
-//! reports its stable step, the loop keeps the time.
+//! (the place for limiters or positivity fixes). A [`TimeStepper`] takes
+//! one step of a [`SemiDiscretization`] by a [`TimeStep`] rule (the
+//! semi-discretisation reports its stable step, [`step_by_rule`] turns it
+//! into dt); [`RungeKutta`] is the explicit one. [`TimeLoop`] is a minimal
+//! driver (a Runge–Kutta scheme with a clock) for a bare
+//! semi-discretisation; the crate's solvers are driven by
+//! `solver::Simulation`.
 //!
 //! May import: the scalar and [`crate::error`].
 
@@ -41,6 +45,22 @@ pub enum TimeStep<T> {
     /// A fixed dt (the paper's published code uses 1e-5 s); still checked
     /// against positivity, not against stability.
     Fixed(T),
+}
+
+impl<T: Real> TimeStep<T> {
+    /// An error unless the rule is usable: a CFL number in (0, 1] or a
+    /// positive, finite fixed step.
+    pub fn validate(self) -> Result<(), crate::error::ParameterError> {
+        match self {
+            TimeStep::Cfl(c) => crate::error::check("cfl", c, "a CFL number in (0, 1]", |c| {
+                c > T::zero() && c <= T::one()
+            }),
+            TimeStep::Fixed(dt) => {
+                crate::error::check("time_step", dt, "a positive time step", |d| d > T::zero())
+            }
+        }
+        .map(drop)
+    }
 }
 
 /// The time of a run and its step rule: advances a state vector of a
@@ -99,8 +119,8 @@ impl<T: Real> TimeLoop<T> {
         self.rk.tableau()
     }
 
-    /// Advances the clock by a step `dt` taken outside the loop (a
-    /// multirate macro step), at the largest wave speed `speed`.
+    /// Advances the clock by a step `dt` taken outside the loop, at the
+    /// largest wave speed `speed`.
     pub fn record_step(&mut self, dt: T, speed: T) {
         self.t += dt;
         self.steps += 1;
@@ -165,11 +185,11 @@ pub struct StepTaken<T> {
 /// A time integrator of a semi-discretisation `D`: one step at a time,
 /// with the step chosen by a [`TimeStep`] rule. The explicit Runge–Kutta
 /// schemes ([`RungeKutta`], any [`ShuOsherTableau`]) work on every
-/// semi-discretisation; other steppers (multirate stepping of a network,
-/// [`crate::network::multirate::Multirate`]) on the kind they are made for.
+/// semi-discretisation; other steppers (multirate stepping across the
+/// domains of a coupled system, say) on the kind they are made for.
 /// A stepper may keep history between steps; [`TimeStepper::forget_history`]
 /// drops it when the state is replaced from outside.
-pub trait TimeStepper<T: Real, D>: Send {
+pub trait TimeStepper<T: Real, D>: Send + Sync {
     /// The stepper's name (`ssp-rk3`, `multirate ssp-rk3`, ...).
     fn name(&self) -> String;
     /// The Runge–Kutta scheme it applies.

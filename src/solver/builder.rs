@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use crate::Real;
-use crate::error::{Error, ParameterError, check};
+use crate::error::{Error, ParameterError};
 use crate::numerics::basis::MAX_DEGREE;
 use crate::numerics::dg::DgOperator;
 use crate::numerics::ends::{EndCondition, Side};
@@ -269,18 +269,10 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
     /// Validates everything and assembles the solver.
     pub fn build(self) -> Result<Solver<T, M, F, S>, Error> {
         let time_step = self.time_step.unwrap_or(TimeStep::Cfl(T::of(DEFAULT_CFL)));
-        let tableau = self.tableau.clone().unwrap_or_else(|| SspRk3.into());
-        match time_step {
-            TimeStep::Cfl(c) => {
-                check("cfl", c, "a CFL number in (0, 1]", |c| {
-                    c > T::zero() && c <= T::one()
-                })?;
-            }
-            TimeStep::Fixed(dt) => {
-                check("time_step", dt, "a positive time step", |d| d > T::zero())?;
-            }
-        }
-        let (system, u) = self.build_vessel()?;
+        time_step.validate()?;
+        let mut this = self;
+        let tableau = this.tableau.take().unwrap_or_else(|| SspRk3.into());
+        let (system, u) = this.build_vessel()?;
         let len = u.len();
         Simulation::new(
             system,

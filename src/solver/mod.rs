@@ -1,9 +1,13 @@
-//! The solver for one vessel: a [`SolverBuilder`] assembles a [`Solver`],
-//! which advances it in time (to a time, for a number of steps, to a steady
-//! state or to a periodic state; [`run`]), finds steady states by Newton's
-//! method ([`SteadySolver`](crate::numerics::newton::SteadySolver)),
-//! records time series at probes ([`probe`]), reports to observers
-//! ([`observer`]) and evaluates A, Q, U and p anywhere.
+//! The solvers: one driver, [`Simulation`] ([`simulation`]), for one vessel
+//! ([`Solver`], assembled by a [`SolverBuilder`]) and for networks
+//! ([`network::NetworkSolver`], assembled by a
+//! [`network::NetworkBuilder`]). It advances the system in time (to a time,
+//! for a number of steps, to a steady state or to a periodic state), finds
+//! steady states by Newton's method
+//! ([`SteadySolver`](crate::numerics::newton::SteadySolver)), records time
+//! series at probes ([`probe`]), reports to observers ([`observer`]),
+//! evaluates A, Q, U and p anywhere ([`VesselView`]) and runs sweeps of
+//! independent cases ([`sweep`]).
 //!
 //! May import: everything below it ([`crate::numerics`],
 //! [`crate::physics`], [`crate::boundary`], [`crate::io`]).
@@ -60,8 +64,8 @@ pub type Solver<T, M, F = LocalLaxFriedrichs, S = Pointwise> =
 impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>>
     Simulation<T, DgSemidiscretization<T, M, F, S>>
 {
-    /// The vessel.
-    pub fn only(&self) -> VesselView<'_, T, DgSemidiscretization<T, M, F, S>> {
+    /// The vessel (the one a single-vessel solver has).
+    fn the_vessel(&self) -> VesselView<'_, T, DgSemidiscretization<T, M, F, S>> {
         self.vessel_unchecked(0)
     }
 
@@ -89,7 +93,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
     /// `"capacitor_pressure"`, or the flux integrals
     /// `"flux_integral_0"`/`"flux_integral_1"`).
     pub fn auxiliary(&self, side: Side, name: &str) -> Option<T> {
-        self.only().auxiliary(side, name)
+        self.the_vessel().auxiliary(side, name)
     }
 
     /// Replaces the condition at the outlet (z = L) between runs: the
@@ -108,31 +112,31 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
 
     /// DG coefficients, `[(e * (k+1) + j) * 2 + v]` (v = 0: A, v = 1: Q).
     pub fn coefficients(&self) -> &[T] {
-        self.only().coefficients()
+        self.the_vessel().coefficients()
     }
 
     /// Vessel volume ∫ A dz of the discrete solution.
     pub fn volume(&self) -> T {
-        self.only().volume()
+        self.the_vessel().volume()
     }
 
     /// Time integrals of the boundary numerical fluxes since t = 0:
     /// (∫ F*(0) dt, ∫ F*(L) dt); component 0 is the volume that entered at
     /// z = 0 and left at z = L.
     pub fn boundary_flux_integrals(&self) -> (State<T>, State<T>) {
-        self.only().flux_integrals()
+        self.the_vessel().flux_integrals()
     }
 
     /// The discrete state (A, Q) and its z-derivative at z in [0, L] (see
     /// [`VesselView::state_at`]).
     pub fn state_at(&self, z: T) -> Result<(State<T>, State<T>), Error> {
-        self.only().state_at(z)
+        self.the_vessel().state_at(z)
     }
 
     /// The semi-discrete time derivative L(t, u) of the current state, laid
     /// out like [`Solver::coefficients`] (allocates; for post-processing).
     pub fn time_derivative(&mut self) -> Result<Vec<T>, Error> {
-        let mut du = self.time_derivative_vector()?;
+        let mut du = self.rates()?;
         du.truncate(self.operator().coefficients());
         Ok(du)
     }
@@ -146,22 +150,22 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
 
     /// A, Q, U and p at z in [0, L].
     pub fn evaluate(&self, z: T) -> Result<Sample<T>, Error> {
-        self.only().evaluate(z)
+        self.the_vessel().evaluate(z)
     }
 
     /// The boundary state at one end (see [`VesselView::end_sample`]).
     pub fn end_sample(&self, side: Side) -> Result<Sample<T>, Error> {
-        self.only().end_sample(side)
+        self.the_vessel().end_sample(side)
     }
 
     /// Samples at `n >= 2` evenly spaced points of [0, L] (ends included).
     pub fn sample(&self, n: usize) -> Result<Vec<Sample<T>>, Error> {
-        self.only().sample(n)
+        self.the_vessel().sample(n)
     }
 
     /// Writes `n` evenly spaced samples as CSV with header `z,A,Q,U,p`.
     pub fn write_csv(&self, path: impl AsRef<std::path::Path>, n: usize) -> Result<(), Error> {
-        self.only().write_csv(path, n)
+        self.the_vessel().write_csv(path, n)
     }
 
     /// Adds a probe at z in [0, L], recording after every `every`-th step

@@ -66,8 +66,8 @@ pub enum TimeStepping {
 /// elements, degree, quadrature, numerical flux, source discretisation,
 /// initial state, and the conditions at those of its ends that are
 /// boundaries of the network (an end in a junction must have none). The
-/// time step and the time integrator are the network's (set here; those of
-/// the vessel builders are not used).
+/// time step and the time integrator are the network's (set here; a vessel
+/// builder given one is refused at [`NetworkBuilder::build`]).
 ///
 /// An aortic bifurcation:
 ///
@@ -233,14 +233,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
                 )));
             }
         }
-        if let TimeStep::Cfl(c) = self.time_step {
-            check("cfl", c, "a CFL number in (0, 1]", |c| {
-                c > T::zero() && c <= T::one()
-            })?;
-        }
-        if let TimeStep::Fixed(dt) = self.time_step {
-            check("time_step", dt, "a positive time step", |d| d > T::zero())?;
-        }
+        self.time_step.validate()?;
         let multirate = match self.stepping {
             TimeStepping::Global => None,
             TimeStepping::Multirate { max_levels } => {
@@ -251,13 +244,6 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
                         "between 1 and 16 multirate levels",
                     )
                     .into());
-                }
-                if matches!(self.time_step, TimeStep::Fixed(_)) {
-                    return Err(Error::Configuration(
-                        "multirate stepping chooses its steps from the CFL condition; it \
-                         cannot take a fixed time step"
-                            .into(),
-                    ));
                 }
                 Some(max_levels)
             }

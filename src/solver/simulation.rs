@@ -29,7 +29,9 @@ use crate::numerics::mesh::Mesh;
 use crate::numerics::newton::{NewtonReport, SteadyProblem, SteadySolver};
 use crate::numerics::semidiscretization::{DgSemidiscretization, FLUX_INTEGRALS};
 use crate::numerics::source::SourceDiscretization;
-use crate::numerics::time::{NoHook, ShuOsherTableau, StageHook, TimeStep, TimeStepper};
+use crate::numerics::time::{
+    NoHook, ShuOsherTableau, StageHook, TimeStep, TimeStepper, step_by_rule,
+};
 use crate::physics::model::Model;
 use crate::solver::builder::End;
 use crate::solver::observer::{Observer, Progress, StopReason};
@@ -46,10 +48,24 @@ pub type VesselDiscretization<T, D> = DgSemidiscretization<
     <D as VesselSystem<T>>::Source,
 >;
 
+mod sealed {
+    /// Only the crate's two systems are vessel systems.
+    pub trait Sealed {}
+}
+
+impl<T: Real, L: crate::numerics::law::BalanceLaw<T>, F, S> sealed::Sealed
+    for DgSemidiscretization<T, L, F, S>
+{
+}
+
+impl<T: Real, M: Model<T>, F, S> sealed::Sealed for NetworkSemidiscretization<T, M, F, S> {}
+
 /// What a [`Simulation`] drives: the semi-discretisation of one vessel or
 /// of several coupled ones, each a [`DgSemidiscretization`] of the same
-/// model type, laid out in one state vector.
-pub trait VesselSystem<T: Real>: SteadyProblem<T> {
+/// model type, laid out in one state vector. Implemented by the crate's
+/// two systems only (sealed): the vessel's [`DgSemidiscretization`] and the
+/// network's [`NetworkSemidiscretization`].
+pub trait VesselSystem<T: Real>: SteadyProblem<T> + sealed::Sealed {
     /// The vessels' model.
     type Model: Model<T>;
     /// The vessels' numerical flux.
@@ -94,24 +110,29 @@ pub trait VesselSystem<T: Real>: SteadyProblem<T> {
     fn inlet_period(&self) -> Option<T>;
 
     /// A run-time error in the system's terms (the default: as it is).
+    #[doc(hidden)]
     fn run_error(&self, e: NumericsError, _names: &[String]) -> Error {
         e.into()
     }
 
     /// An error about vessel `i` in the system's terms (the default: as
     /// it is).
+    #[doc(hidden)]
     fn vessel_error(&self, _i: usize, e: Error, _names: &[String]) -> Error {
         e
     }
 
-    /// An error of a steady solve in the system's terms (the default: as
+    /// An error whose vessels and junctions are named by index (`#i`, as
+    /// the numerics name them), with the system's names (the default: as
     /// it is).
-    fn steady_error(&self, e: Error, _names: &[String]) -> Error {
+    #[doc(hidden)]
+    fn named_error(&self, e: Error, _names: &[String]) -> Error {
         e
     }
 
     /// Runs a steady solve with the system's settings for one (the
     /// default: as it is).
+    #[doc(hidden)]
     fn with_steady_settings<R>(&mut self, solve: impl FnOnce(&mut Self) -> R) -> R
     where
         Self: Sized,
@@ -214,7 +235,7 @@ where
             NumericsError::InDomain { domain, source } => {
                 self.vessel_error(domain, Error::from(*source), names)
             }
-            e => self.steady_error(e.into(), names),
+            e => self.named_error(e.into(), names),
         }
     }
 
@@ -225,7 +246,7 @@ where
         }
     }
 
-    fn steady_error(&self, e: Error, names: &[String]) -> Error {
+    fn named_error(&self, e: Error, names: &[String]) -> Error {
         match e {
             Error::InVessel { vessel, source } => {
                 let i = vessel
@@ -277,7 +298,7 @@ where
 /// [module docs](self)). [`Solver`](crate::solver::Solver) and
 /// [`NetworkSolver`](crate::solver::network::NetworkSolver) are its two
 /// kinds.
-pub struct Simulation<T: Real, D: VesselSystem<T>> {
+pub struct Simulation<T: Real, D> {
     pub(crate) system: D,
     pub(crate) names: Vec<String>,
     stepper: Box<dyn TimeStepper<T, D>>,
@@ -288,7 +309,7 @@ pub struct Simulation<T: Real, D: VesselSystem<T>> {
     last_speed: T,
     pub(crate) u: Vec<T>,
     previous: Vec<T>,
-    hook: Option<Box<dyn StageHook<T> + Send>>,
+    hook: Option<Box<dyn StageHook<T> + Send + Sync>>,
     probes: Vec<TimeSeries<T>>,
     probe_vessels: Vec<usize>,
 }
@@ -304,7 +325,6 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
         rule: TimeStep<T>,
     ) -> Result<Self, Error> {
         stepper.accepts(rule).map_err(Error::Configuration)?;
-        let n = u.len();
         Ok(Self {
             system,
             names,
@@ -314,7 +334,7 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
             steps: 0,
             last_dt: T::zero(),
             last_speed: T::zero(),
-            previous: vec![T::zero(); n],
+            previous: Vec::new(),
             u,
             hook: None,
             probes: Vec::new(),
@@ -345,6 +365,37 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
     /// The time stepper.
     pub fn stepper(&self) -> &dyn TimeStepper<T, D> {
         self.stepper.as_ref()
+    }
+
+    /// Changes how the time step is chosen from the next step on (a
+    /// smaller CFL number, or a fixed step, after a step that went
+    /// non-physical, say); an error if the rule is unusable or the stepper
+    /// cannot follow it (multirate takes a CFL number only).
+    pub fn set_time_step(&mut self, rule: TimeStep<T>) -> Result<(), Error> {
+        rule.validate()?;
+        self.stepper.accepts(rule).map_err(Error::Configuration)?;
+        self.rule = rule;
+        Ok(())
+    }
+
+    /// Replaces the time stepper from the next step on (its storage laid
+    /// out for this state): a Runge–Kutta scheme of another tableau,
+    /// `Box::new(RungeKutta::new(SspRk2.into(), 0))`, say. An error if it
+    /// cannot follow the current rule or run the installed stage hook.
+    pub fn set_time_stepper(
+        &mut self,
+        mut stepper: Box<dyn TimeStepper<T, D>>,
+    ) -> Result<(), Error> {
+        stepper.accepts(self.rule).map_err(Error::Configuration)?;
+        if self.hook.is_some() && !stepper.runs_stage_hooks() {
+            return Err(Error::Configuration(format!(
+                "the time stepper `{}` does not run stage hooks, and one is installed",
+                stepper.name()
+            )));
+        }
+        stepper.resize(self.u.len());
+        self.stepper = stepper;
+        Ok(())
     }
 
     /// The time integrator's Runge–Kutta scheme.
@@ -469,7 +520,6 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
         let t = self.time();
         let (u, previous) = self.system.replace_end(i, side, end, t, &self.u)?;
         self.u = u;
-        self.previous = vec![T::zero(); self.u.len()];
         self.stepper.resize(self.u.len());
         Ok(previous)
     }
@@ -507,9 +557,9 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
         result
     }
 
-    /// The semi-discrete time derivative L(t, u) of the current state, the
-    /// whole state vector (allocates; for post-processing).
-    pub fn time_derivative_vector(&mut self) -> Result<Vec<T>, Error> {
+    /// The rates du/dt = L(t, u) of the whole state vector at the current
+    /// state (allocates; for post-processing).
+    pub fn rates(&mut self) -> Result<Vec<T>, Error> {
         let mut du = vec![T::zero(); self.u.len()];
         let t = self.time();
         self.system
@@ -527,7 +577,7 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
         z: &[T],
     ) -> Result<Vec<crate::radial::Section<T>>, Error> {
         self.check_vessel(i)?;
-        let rates = self.time_derivative_vector()?;
+        let rates = self.rates()?;
         let view = self.vessel_unchecked(i);
         let op = view.operator();
         let range = self.system.steady_range(i);
@@ -553,7 +603,10 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
 
     /// Installs a stage hook (a limiter, say), run after every Runge–Kutta
     /// stage; an error if the time stepper does not run hooks (multirate).
-    pub fn set_stage_hook(&mut self, hook: Box<dyn StageHook<T> + Send>) -> Result<(), Error> {
+    pub fn set_stage_hook(
+        &mut self,
+        hook: Box<dyn StageHook<T> + Send + Sync>,
+    ) -> Result<(), Error> {
         if !self.stepper.runs_stage_hooks() {
             return Err(Error::Configuration(format!(
                 "the time stepper `{}` does not run stage hooks",
@@ -742,6 +795,7 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
         let start = Instant::now();
         let steps0 = self.steps();
         let n = self.system.steady_len();
+        self.previous.resize(n, T::zero());
         let mut residual = T::infinity();
         while self.time() < criterion.max_time {
             self.previous[..n].copy_from_slice(&self.u[..n]);
@@ -776,7 +830,7 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
 
     /// Runs cardiac cycles until the criterion's measure is below its
     /// tolerance at every probe (if no probe was added, every vessel's
-    /// inlet, middle and outlet are probed, recording every step: see
+    /// inlet, middle and outlet are probed, about 2000 records a cycle: see
     /// [`Simulation::add_standard_probes`]): by default the distance from
     /// the periodic state estimated from the RMS changes of pressure
     /// between consecutive cycles
@@ -817,9 +871,30 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
         observer: &mut impl Observer<T>,
     ) -> Result<RunReport<T>, Error> {
         if self.probes.is_empty() {
-            self.add_standard_probes(1)?;
+            let every = self.default_probe_interval(criterion.period)?;
+            self.add_standard_probes(every)?;
         }
         run_periodic(self, criterion, observer)
+    }
+
+    /// The recording interval of the standard probes a periodic run adds
+    /// when it has none: about 2000 records a cycle (at the current stable
+    /// step; fewer with multirate's longer macro steps), whatever the mesh,
+    /// so that their memory stays bounded; every step if the period is not
+    /// known here.
+    fn default_probe_interval(&mut self, period: Option<T>) -> Result<usize, Error> {
+        let Some(period) = period.or_else(|| self.system.inlet_period()) else {
+            return Ok(1);
+        };
+        let mut rates = vec![T::zero(); self.u.len()];
+        let speed = self
+            .system
+            .rhs(self.t, &self.u, &mut rates)
+            .map_err(|e| self.system.run_error(e, &self.names))?;
+        let dt = step_by_rule(self.rule, &self.system, self.t, speed, None)
+            .map_err(|e| self.system.run_error(e, &self.names))?;
+        let every = (period / (dt * T::of(2000.0))).floor().as_f64();
+        Ok(if every >= 1.0 { every as usize } else { 1 })
     }
 }
 
@@ -895,7 +970,7 @@ impl SteadySolver {
         } = simulation;
         let result = system.with_steady_settings(|s| self.solve_problem_with(s, t, u, workspace));
         stepper.forget_history();
-        result.map_err(|e| system.steady_error(e, names))
+        result.map_err(|e| system.named_error(e, names))
     }
 
     /// [`SteadySolver::solve`] for a network (the same function).
@@ -913,7 +988,7 @@ impl SteadySolver {
 
 /// One vessel of a [`Simulation`] (from [`Simulation::vessel`]): its
 /// model, mesh and discrete state, evaluated anywhere in it.
-pub struct VesselView<'a, T: Real, D: VesselSystem<T>> {
+pub struct VesselView<'a, T: Real, D> {
     sim: &'a Simulation<T, D>,
     i: usize,
 }
