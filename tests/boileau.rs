@@ -210,7 +210,14 @@ fn check_against_published(case: &str, lines: &[Line]) {
     }
 }
 
-fn single_vessel_against_3d(case: Case, elements: usize, reference: Reference) {
+/// Runs a single-vessel case to its periodic state and on by the phase (so
+/// that the aligned 3D cycle lies inside the record); its comparison with
+/// the 3D reference.
+fn single_vessel_compared(
+    case: Case,
+    elements: usize,
+    reference: &Reference,
+) -> (Vec<Line>, Vec<boileau_reference::Aligned>) {
     let mut s = case
         .solver(
             ClassicalModel::new(case.vessel().unwrap()),
@@ -221,7 +228,6 @@ fn single_vessel_against_3d(case: Case, elements: usize, reference: Reference) {
     s.add_standard_probes(1).unwrap();
     let report = s.run_periodic(criterion()).unwrap();
     assert!(report.periodic_distance.unwrap() < TOLERANCE_MMHG * MMHG_PA);
-    // on by the phase, so that the aligned 3D cycle lies inside the record
     let t = s.time();
     s.advance_to(t + reference.phase).unwrap();
     let records = SiteRecords {
@@ -229,10 +235,14 @@ fn single_vessel_against_3d(case: Case, elements: usize, reference: Reference) {
         probes: s.probes(),
         diastolic_radius: &[case.radius; 3],
     };
-    let (lines, _) = boileau_reference::compare(&reference, &reference_dir(), |site, q| {
+    boileau_reference::compare(reference, &reference_dir(), |site, q| {
         records.series(site.name, q)
     })
-    .unwrap();
+    .unwrap()
+}
+
+fn single_vessel_against_3d(case: Case, elements: usize, reference: Reference) {
+    let (lines, _) = single_vessel_compared(case, elements, &reference);
     assert_eq!(lines.len(), 16);
     check_against_published(case.name, &lines);
 }
@@ -283,23 +293,7 @@ fn aortic_bifurcation_within_the_six_codes_errors_against_3d() {
 /// The RMS difference of the CCA's pressure difference dP from the
 /// benchmark's FVM results over the aligned cycle, per cent, for `case`.
 fn cca_dp_against_fvm(case: Case) -> f64 {
-    let reference = boileau_reference::CCA;
-    let mut s = case
-        .solver(ClassicalModel::new(case.vessel().unwrap()), DEGREE, 12)
-        .unwrap();
-    s.add_standard_probes(1).unwrap();
-    s.run_periodic(criterion()).unwrap();
-    let t = s.time();
-    s.advance_to(t + reference.phase).unwrap();
-    let records = SiteRecords {
-        sites: &["in", "mid", "out"],
-        probes: s.probes(),
-        diastolic_radius: &[case.radius; 3],
-    };
-    let (_, cycles) = boileau_reference::compare(&reference, &reference_dir(), |site, q| {
-        records.series(site.name, q)
-    })
-    .unwrap();
+    let (_, cycles) = single_vessel_compared(case, 12, &boileau_reference::CCA);
     let dp = cycles
         .iter()
         .find(|c| c.quantity == boileau_reference::Quantity3d::Dp)

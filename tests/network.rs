@@ -127,20 +127,22 @@ type Tapered = ClassicalModel<f64, Uniform<f64>, SqrtAreaWall<f64>, PowerLawProf
 
 const IBIF_WINDKESSEL: (f64, f64, f64) = (6.8123e7, 3.1013e9, 3.6664e-10);
 
+/// A vessel of [`ibif`]: length, zero-pressure radius, Young's modulus, wall
+/// thickness.
+fn ibif_vessel(l: f64, r0: f64, e: f64, h0: f64) -> Tapered {
+    let wall = SqrtAreaWall::thin_shell(h0, e, 0.5, r0, 0.0).unwrap();
+    let fluid = Fluid::with_dynamic_viscosity(1060.0, 4.0e-3).unwrap();
+    let closure = PowerLawProfile::from_gamma(9.0).unwrap();
+    ClassicalModel::new(Vessel::new(Uniform::new(l, r0).unwrap(), wall, closure, fluid).unwrap())
+}
+
 /// openBF's `ibif.yaml` (Boileau et al. 2015, aortic bifurcation) built in
 /// code: parent L 8.6e-2 m, R0 7.581e-3 m, E 500 kPa, h0 0.9 mm; daughters
 /// L 8.5e-2 m, R0 5.492e-3 m, E 700 kPa, h0 0.68 mm, each with an RCR
 /// outlet; ρ = 1060, μ = 4e-3, γ = 9. The tube law p = β'(sqrt(A/A0) - 1),
 /// β' = (4/3) E h0 / R0, is `thin_shell` with σ = 1/2.
 fn ibif(elements: usize, degree: usize) -> (NetworkSolver<f64, Tapered>, PeriodicSpline<f64>) {
-    let vessel = |l: f64, r0: f64, e: f64, h0: f64| {
-        let wall = SqrtAreaWall::thin_shell(h0, e, 0.5, r0, 0.0).unwrap();
-        let fluid = Fluid::with_dynamic_viscosity(1060.0, 4.0e-3).unwrap();
-        let closure = PowerLawProfile::from_gamma(9.0).unwrap();
-        ClassicalModel::new(
-            Vessel::new(Uniform::new(l, r0).unwrap(), wall, closure, fluid).unwrap(),
-        )
-    };
+    let vessel = ibif_vessel;
     let inflow = PeriodicSpline::read(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/tests/data/openbf/ibif_inlet.dat"
@@ -511,14 +513,7 @@ fn sv_bifurcation_with_resistances(
 /// openBF's aortic bifurcation (as [`ibif`]) with a steady inflow `q` and
 /// resistance outlets `r` to p = 0, on 4 P2 elements a vessel.
 fn soft_bifurcation(q: f64, r: f64) -> (NetworkSolver<f64, Tapered>, [VesselId; 3]) {
-    let vessel = |l: f64, r0: f64, e: f64, h0: f64| {
-        let wall = SqrtAreaWall::thin_shell(h0, e, 0.5, r0, 0.0).unwrap();
-        let fluid = Fluid::with_dynamic_viscosity(1060.0, 4.0e-3).unwrap();
-        let closure = PowerLawProfile::from_gamma(9.0).unwrap();
-        ClassicalModel::new(
-            Vessel::new(Uniform::new(l, r0).unwrap(), wall, closure, fluid).unwrap(),
-        )
-    };
+    let vessel = ibif_vessel;
     let mut net = NetworkBuilder::new();
     let parent = net.add_vessel(
         "parent",
