@@ -104,10 +104,7 @@ fn march_steady(bencher: divan::Bencher, severity: f64) {
     bencher
         .with_inputs(|| paper_case(severity))
         .bench_local_values(|mut s| {
-            s.run_to_steady(SteadyCriterion {
-                tolerance: 1e-6,
-                max_time: 20.0,
-            })
-            .unwrap()
+            s.run_to_steady(SteadyCriterion::default().tolerance(1e-6).max_time(20.0))
+                .unwrap()
         });
 }

@@ -36,6 +36,8 @@
 //! difference from the reference over the amplitude), and writes
 //! `DIR/pulse.csv` and `DIR/pulse.svg`.
 
+#[path = "common/cli.rs"]
+mod cli;
 mod common;
 
 use std::path::{Path, PathBuf};
@@ -132,17 +134,7 @@ fn parse() -> Result<Options, String> {
 }
 
 fn main() {
-    let o = match parse() {
-        Ok(o) => o,
-        Err(e) => {
-            eprintln!("{e}");
-            std::process::exit(2)
-        }
-    };
-    if let Err(e) = run(&o) {
-        eprintln!("error: {e}");
-        std::process::exit(1)
-    }
+    cli::main_with(parse, run);
 }
 
 /// The paper's stenosis of `--case`.

@@ -24,6 +24,8 @@
 mod boileau;
 #[path = "common/boileau_reference.rs"]
 mod boileau_reference;
+#[path = "common/cli.rs"]
+mod cli;
 #[path = "common/waveform_plot.rs"]
 mod waveform_plot;
 
@@ -255,11 +257,9 @@ fn adjust(case: Case, o: &Options) -> Case {
 }
 
 fn criterion(o: &Options) -> PeriodicCriterion<f64> {
-    PeriodicCriterion {
-        measure: o.measure,
-        tolerance: o.tolerance_mmhg * MMHG_PA,
-        ..PeriodicCriterion::default()
-    }
+    PeriodicCriterion::default()
+        .measure(o.measure)
+        .tolerance(o.tolerance_mmhg * MMHG_PA)
 }
 
 /// The time after the periodic run's end that the 3D cycle's alignment
@@ -364,18 +364,17 @@ fn run_openbf(o: &Options) -> Result<Outcome, Box<dyn std::error::Error>> {
         "ibif" => (boileau::IBIF_PARENT, o.elements()),
         name => (Case::by_name(name).expect("a case"), o.elements()),
     };
-    let options = OpenBfOptions {
-        model: o.model,
-        degree: o.degree,
-        element_length: first.length / elements as f64,
-        momentum: if o.alpha_profile {
+    let options = OpenBfOptions::default()
+        .model(o.model)
+        .degree(o.degree)
+        .element_length(first.length / elements as f64)
+        .momentum(if o.alpha_profile {
             Momentum::Profile
         } else {
             Momentum::OpenBf
-        },
-        continuity: o.continuity,
-        cfl: o.cfl,
-    };
+        })
+        .continuity(o.continuity)
+        .cfl(o.cfl);
     let mut net = model.network(&options)?.build()?;
     let start = Instant::now();
     if o.from_steady {
@@ -615,26 +614,15 @@ fn report(out: &Outcome, o: &Options) -> Result<(), Box<dyn std::error::Error>> 
 }
 
 fn main() {
-    let o = match parse() {
-        Ok(o) => o,
-        Err(e) => {
-            eprintln!("error: {e}");
-            std::process::exit(2);
-        }
-    };
-    let result = (|| -> Result<(), Box<dyn std::error::Error>> {
+    cli::main_with(parse, |o| -> Result<(), Box<dyn std::error::Error>> {
         let outcome = if o.openbf {
-            run_openbf(&o)?
+            run_openbf(o)?
         } else if o.case == "ibif" {
-            run_bifurcation(&o)?
+            run_bifurcation(o)?
         } else {
             let case = Case::by_name(&o.case).expect("checked by parse");
-            run_vessel(adjust(case, &o), &o)?
+            run_vessel(adjust(case, o), o)?
         };
-        report(&outcome, &o)
-    })();
-    if let Err(e) = result {
-        eprintln!("error: {e}");
-        std::process::exit(1);
-    }
+        report(&outcome, o)
+    });
 }

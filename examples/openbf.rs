@@ -10,6 +10,8 @@
 //! SI, the last cycle) and `DIR/waveforms.svg` (pressure and flow at the middle of the
 //! selected vessels), and prints `key=value` lines.
 
+#[path = "common/cli.rs"]
+mod cli;
 #[path = "common/waveform_plot.rs"]
 mod waveform_plot;
 
@@ -167,12 +169,10 @@ fn run(o: &Options) -> Result<(), Box<dyn std::error::Error>> {
     net.step()?;
     let every = ((period / net.last_time_step()) / 500.0).ceil().max(1.0) as usize;
     net.add_standard_probes(every)?;
-    let criterion = PeriodicCriterion {
-        tolerance: o.tolerance.unwrap_or(model.solver.convergence_tolerance) * MMHG_PA,
-        max_cycles: o.cycles_max.unwrap_or(model.solver.cycles),
-        measure: o.measure,
-        ..PeriodicCriterion::default()
-    };
+    let criterion = PeriodicCriterion::default()
+        .tolerance(o.tolerance.unwrap_or(model.solver.convergence_tolerance) * MMHG_PA)
+        .max_cycles(o.cycles_max.unwrap_or(model.solver.cycles))
+        .measure(o.measure);
     let mut progress = ProgressPrinter::new(model.project_name.clone(), Duration::from_secs(5));
     let (dof_steps0, march) = (dof_steps(&net), Instant::now());
     let report = net.run_periodic_with(criterion, &mut progress)?;
@@ -283,15 +283,5 @@ fn dof_steps(net: &NetworkSolver<f64, OpenBfVesselModel>) -> f64 {
 }
 
 fn main() {
-    let o = match parse() {
-        Ok(o) => o,
-        Err(e) => {
-            eprintln!("error: {e}");
-            std::process::exit(2);
-        }
-    };
-    if let Err(e) = run(&o) {
-        eprintln!("error: {e}");
-        std::process::exit(1);
-    }
+    cli::main_with(parse, run);
 }

@@ -20,6 +20,8 @@
 //! `_steps` and `_wall_seconds` lines on stdout (a table on stderr).
 
 mod common;
+#[path = "common/legend.rs"]
+mod legend;
 
 use std::path::Path;
 
@@ -151,11 +153,7 @@ fn plot(
             .label(r.label())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
     }
-    chart
-        .configure_series_labels()
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.8))
-        .draw()?;
+    legend::draw_legend(&mut chart, SeriesLabelPosition::MiddleRight)?;
     root.present()?;
     Ok(())
 }

@@ -11,6 +11,11 @@
 //!   set in the same process (`ns_per_dof_stage_baseline_k1`, ...; the
 //!   results are bitwise the same), and with the former default of 2k + 3
 //!   points (`ns_per_dof_stage_2k3_k1`, ...).
+//! * `ns_per_dof_stage_<any_model|with_loss|vessel_model>` and
+//!   `<..>_ratio`: the same (k = 2) with the model chosen at run time (an
+//!   `AnyModel`), a `WithLoss` without a loss, and a `VesselModel` (both,
+//!   and a shared geometry), and each one's ratio to the concrete
+//!   `ExtendedModel`: the median of three runs of each, alternated.
 //! * `paper_settings_ms`: the 50 % extended case at the settings of the
 //!   paper's published code (P1, N = 100, 12 Gauss points, fixed dt = 1e-5,
 //!   100 001 SSP-RK3 steps).
@@ -29,6 +34,7 @@ use std::time::Instant;
 
 use bloodflow1d::numerics::dg::InstructionSet;
 use bloodflow1d::numerics::time::SemiDiscretization;
+use bloodflow1d::physics::loss::{AnyLoss, WithLoss};
 use bloodflow1d::prelude::*;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -55,9 +61,19 @@ impl Kernel {
     }
 }
 
-/// Median wall time of one RHS evaluation per degree of freedom, in ns.
+/// Median wall time of one RHS evaluation per degree of freedom, in ns,
+/// of the extended model.
 fn ns_per_dof_stage(elements: usize, kernel: Kernel) -> Result<f64, Error> {
-    let builder = SolverBuilder::new(ExtendedModel::new(stenosis()?))
+    ns_per_dof_stage_of(ExtendedModel::new(stenosis()?), elements, kernel)
+}
+
+/// The same for any model of the case.
+fn ns_per_dof_stage_of<M: Model<f64> + Send + Sync>(
+    model: M,
+    elements: usize,
+    kernel: Kernel,
+) -> Result<f64, Error> {
+    let builder = SolverBuilder::new(model)
         .elements(elements)
         .degree(kernel.degree)
         .initial_condition(InitialCondition::UniformFlow(2.29))
@@ -135,10 +151,7 @@ fn default_resolution() -> Result<Solver<f64, Extended>, Error> {
 /// Time-marching to the steady state at the example's default resolution.
 fn march_ms() -> Result<(f64, f64), Error> {
     let mut s = default_resolution()?;
-    let report = s.run_to_steady(SteadyCriterion {
-        tolerance: 1e-6,
-        max_time: 20.0,
-    })?;
+    let report = s.run_to_steady(SteadyCriterion::default().tolerance(1e-6).max_time(20.0))?;
     Ok((report.wall.as_secs_f64() * 1e3, s.evaluate(0.0)?.pressure))
 }
 
@@ -187,6 +200,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!("ns_per_dof_stage_k{k}={fast:.2}");
         println!("ns_per_dof_stage_baseline_k{k}={baseline:.2}");
         println!("ns_per_dof_stage_2k3_k{k}={over:.2}");
+    }
+    // the cost of choosing the physics at run time: the same case as an
+    // AnyModel (the model chosen), a WithLoss without a loss (the loss
+    // chosen) and a VesselModel (both, and the geometry), each against the
+    // concrete model, alternated
+    let (mut concrete, mut chosen) = (Vec::new(), vec![Vec::new(); 3]);
+    for _ in 0..3 {
+        concrete.push(ns_per_dof_stage(1000, Kernel::new(2))?);
+        let any = ModelKind::Extended.build(stenosis()?);
+        chosen[0].push(ns_per_dof_stage_of(any, 1000, Kernel::new(2))?);
+        let lossless = WithLoss::new(ExtendedModel::new(stenosis()?), AnyLoss::None)?;
+        chosen[1].push(ns_per_dof_stage_of(lossless, 1000, Kernel::new(2))?);
+        let vessel_model = VesselModel::extended(stenosis()?);
+        chosen[2].push(ns_per_dof_stage_of(vessel_model, 1000, Kernel::new(2))?);
+    }
+    let concrete = median(concrete);
+    for (name, times) in ["any_model", "with_loss", "vessel_model"]
+        .iter()
+        .zip(chosen)
+    {
+        let t = median(times);
+        println!("ns_per_dof_stage_{name}={t:.2}");
+        println!("{name}_ratio={:.3}", t / concrete);
     }
     if !quick {
         let (ms, p0) = paper_settings_ms()?;

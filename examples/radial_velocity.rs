@@ -25,6 +25,8 @@
 //! `field_u_r.svg`. Headline numbers are printed as key=value lines.
 
 mod common;
+#[path = "common/legend.rs"]
+mod legend;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -413,12 +415,7 @@ fn profiles_plot(
         } else {
             SeriesLabelPosition::UpperLeft
         };
-        chart
-            .configure_series_labels()
-            .position(corner)
-            .border_style(BLACK)
-            .background_style(WHITE.mix(0.8))
-            .draw()?;
+        legend::draw_legend(&mut chart, corner)?;
     }
     root.present()?;
     Ok(())

@@ -24,6 +24,9 @@
 //! and `parallel_efficiency=` (the 1-thread time over twice the 2-thread
 //! time).
 
+#[path = "common/cli.rs"]
+mod cli;
+
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -302,15 +305,5 @@ fn run(o: &Options) -> Result<(), Error> {
 }
 
 fn main() {
-    let o = match parse() {
-        Ok(o) => o,
-        Err(e) => {
-            eprintln!("{e}");
-            std::process::exit(2)
-        }
-    };
-    if let Err(e) = run(&o) {
-        eprintln!("error: {e}");
-        std::process::exit(1)
-    }
+    cli::main_with(parse, run);
 }

@@ -23,6 +23,9 @@
 //! correlation), `mesh_change=` (the largest relative change of a drop when
 //! the mesh is halved) and `wall_s=`.
 
+#[path = "common/legend.rs"]
+mod legend;
+
 use std::f64::consts::PI;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -273,12 +276,7 @@ fn plot(rows: &[Row], o: &Options) -> Result<(), Box<dyn std::error::Error>> {
                 PathElement::new(vec![(x, y), (x + 20, y)], light.stroke_width(2))
             });
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.8))
-        .draw()?;
+    legend::draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     root.present()?;
     Ok(())
 }

@@ -15,6 +15,7 @@ use thiserror::Error;
 /// range in words, e.g. `severity = 1.2, expected a fraction in (0, 1)`.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[error("invalid parameter `{parameter}` = {value}: expected {expected}")]
+#[non_exhaustive]
 pub struct ParameterError {
     /// Name of the parameter as it appears in the API.
     pub parameter: &'static str,
@@ -84,6 +85,7 @@ pub(crate) fn parse_name<K: Copy>(
 
 /// Failures of the discretisation layer (it knows states, not blood).
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum NumericsError {
     /// A state outside the admissible set of the balance law (or non-finite)
     /// was met at position `z` and time `t`.
@@ -201,6 +203,7 @@ pub enum NumericsError {
 
 /// The crate-level error.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum Error {
     /// A parameter is outside its admissible range.
     #[error(transparent)]
@@ -374,8 +377,11 @@ pub enum Error {
     /// A failure in one vessel of a network.
     #[error("in vessel `{vessel}`: {source}")]
     InVessel {
-        /// The vessel's name.
+        /// The vessel's name (`#i` where the name is not known yet).
         vessel: String,
+        /// The vessel's index in the network, where known (a network reports
+        /// it always; an openBF file's vessel read on its own does not).
+        index: Option<usize>,
         /// What went wrong there.
         source: Box<Error>,
     },
@@ -498,6 +504,7 @@ impl From<NumericsError> for Error {
             },
             NumericsError::InDomain { domain, source } => Error::InVessel {
                 vessel: format!("#{domain}"),
+                index: Some(domain),
                 source: Box::new(Error::from(*source)),
             },
             NumericsError::Junction {

@@ -24,6 +24,7 @@ pub mod numerics;
 pub mod physics;
 pub mod radial;
 mod scalar;
+mod setters;
 pub mod solver;
 
 pub use error::{Error, ParameterError};
@@ -52,6 +53,7 @@ pub mod prelude {
     };
     pub use crate::physics::model::{ClassicalModel, ExtendedModel, Model, WallTraction};
     pub use crate::physics::vessel::Vessel;
+    pub use crate::physics::vessel_model::VesselModel;
     pub use crate::physics::wall::{SegmentedWall, SqrtAreaWall, WallLaw};
     pub use crate::solver::{
         InitialCondition, Observer, PeriodicCriterion, PeriodicMeasure, Progress, ProgressPrinter,

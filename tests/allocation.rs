@@ -46,29 +46,33 @@ fn count<R>(f: impl FnOnce() -> R) -> (R, usize) {
     (r, ALLOCATIONS.with(Cell::get) - before)
 }
 
+/// The allocations of 20 calls of `step` (a time step, a right-hand side).
+fn allocations_of_20<R, E: std::fmt::Debug>(mut step: impl FnMut() -> Result<R, E>) -> usize {
+    count(|| {
+        for _ in 0..20 {
+            step().unwrap();
+        }
+    })
+    .1
+}
+
 #[test]
 fn rhs_and_time_step_do_not_allocate() {
     let cases = [1, 3]
         .into_iter()
         .flat_map(|k| Scheme::ALL.into_iter().map(move |s| (k, s)));
     for (degree, scheme) in cases {
-        let q0 = std::f64::consts::PI * 0.18f64.powi(2) * 22.5;
-        let mut s = SolverBuilder::new(ExtendedModel::new(common::cases::stenosis(0.5, 9.0)))
-            .scheme(scheme)
-            .elements(50)
-            .degree(degree)
-            .inlet(BoundaryCondition::flow(Waveform::function(
-                move |t: f64| q0 * (1.0 + 0.5 * (2.0 * std::f64::consts::PI * t / 0.01).sin()),
-            )))
-            .outlet(BoundaryCondition::pressure(0.0))
-            .build()
-            .unwrap();
+        let mut s = common::solvers::flow_builder(
+            ExtendedModel::new(common::cases::stenosis(0.5, 9.0)),
+            50,
+            degree,
+            common::cases::sinusoidal_inflow(0.5, 0.01),
+        )
+        .scheme(scheme)
+        .build()
+        .unwrap();
         s.step().unwrap(); // warm-up
-        let ((), steps) = count(|| {
-            for _ in 0..20 {
-                s.step().unwrap();
-            }
-        });
+        let steps = allocations_of_20(|| s.step());
         assert_eq!(
             steps,
             0,
@@ -83,11 +87,7 @@ fn rhs_and_time_step_do_not_allocate() {
         let mut du = vec![0.0; u.len()];
         let t = s.time();
         let op = s.system_mut();
-        let ((), rhs) = count(|| {
-            for _ in 0..20 {
-                op.rhs(t, &u, &mut du).unwrap();
-            }
-        });
+        let rhs = allocations_of_20(|| op.rhs(t, &u, &mut du));
         assert_eq!(
             rhs,
             0,
@@ -118,21 +118,13 @@ fn steps_across_breakpoints_do_not_allocate() {
         .unwrap();
         let v = common::cases::stenosis(0.5, 9.0);
         let v = Vessel::new(geometry, wall, v.closure, v.fluid).unwrap();
-        let mut s = SolverBuilder::new(ExtendedModel::new(v))
+        let mut s = common::solvers::flow_builder(ExtendedModel::new(v), 50, 2, 2.29)
             .scheme(scheme)
-            .elements(50)
-            .degree(2)
-            .inlet(BoundaryCondition::flow(2.29))
-            .outlet(BoundaryCondition::pressure(0.0))
             .build()
             .unwrap();
         assert_eq!(s.operator().breakpoint_nodes().len(), 3);
         s.step().unwrap(); // warm-up
-        let ((), steps) = count(|| {
-            for _ in 0..20 {
-                s.step().unwrap();
-            }
-        });
+        let steps = allocations_of_20(|| s.step());
         assert_eq!(steps, 0, "{}: {steps} allocations", scheme.name());
     }
 }
@@ -144,18 +136,14 @@ fn steps_across_breakpoints_do_not_allocate() {
 #[test]
 fn newton_iterations_do_not_allocate() {
     let run = |max_iterations: usize| {
-        let mut s = SolverBuilder::new(ExtendedModel::new(common::cases::stenosis(0.5, 9.0)))
-            .elements(40)
-            .degree(2)
-            .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
-            .outlet(BoundaryCondition::pressure(0.0))
-            .build()
-            .unwrap();
-        let newton = SteadySolver {
-            max_iterations,
-            factorization: Factorization::Simplicial,
-            ..SteadySolver::default()
-        };
+        let mut s = common::solvers::paper_solver(
+            ExtendedModel::new(common::cases::stenosis(0.5, 9.0)),
+            40,
+            2,
+        );
+        let newton = SteadySolver::default()
+            .max_iterations(max_iterations)
+            .factorization(Factorization::Simplicial);
         let (r, n) = count(|| newton.solve(&mut s));
         match r {
             Err(Error::SteadyNewtonNotConverged { iterations, .. }) => {
@@ -175,19 +163,7 @@ fn newton_iterations_do_not_allocate() {
 #[test]
 fn network_steps_do_not_allocate() {
     use bloodflow1d::solver::network::{NetworkBuilder, TimeStepping};
-    let vessel = |l: f64, r: f64| {
-        let wall = SqrtAreaWall::thin_shell(0.1 * r, 4.0e5, 0.5, r, 0.0).unwrap();
-        let fluid = Fluid::with_dynamic_viscosity(1060.0, 4.0e-3).unwrap();
-        ClassicalModel::new(
-            Vessel::new(
-                Uniform::new(l, r).unwrap(),
-                wall,
-                PowerLawProfile::from_gamma(9.0).unwrap(),
-                fluid,
-            )
-            .unwrap(),
-        )
-    };
+    let vessel = common::cases::si_tube;
     for stepping in [
         TimeStepping::Global,
         TimeStepping::Multirate { max_levels: 4 },
@@ -216,11 +192,7 @@ fn network_steps_do_not_allocate() {
         net.time_stepping(stepping);
         let mut s = net.build().unwrap();
         s.advance_steps(5).unwrap();
-        let (_, n) = count(|| {
-            for _ in 0..20 {
-                s.step().unwrap();
-            }
-        });
+        let n = allocations_of_20(|| s.step());
         assert_eq!(n, 0, "{stepping:?}: 20 steps allocated {n} times");
     }
 }
@@ -238,19 +210,9 @@ fn steps_with_stenosis_losses_do_not_allocate() {
         ExpansionLoss::of_closure(&vessel.closure),
     )
     .unwrap();
-    let mut s = SolverBuilder::new(model)
-        .elements(50)
-        .degree(2)
-        .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
-        .outlet(BoundaryCondition::pressure(0.0))
-        .build()
-        .unwrap();
+    let mut s = common::solvers::paper_solver(model, 50, 2);
     s.step().unwrap();
-    let (_, n) = count(|| {
-        for _ in 0..20 {
-            s.step().unwrap();
-        }
-    });
+    let n = allocations_of_20(|| s.step());
     assert_eq!(n, 0, "steps with the expansion loss allocated {n} times");
 
     let fluid = Fluid::with_dynamic_viscosity(1060.0, 4.0e-3).unwrap();
@@ -287,11 +249,7 @@ fn steps_with_stenosis_losses_do_not_allocate() {
         net.join_through(a.outlet(), b.inlet(), LumpedStenosis::new(lesion, &fluid));
         let mut s = net.build().unwrap();
         s.advance_steps(5).unwrap();
-        let (_, n) = count(|| {
-            for _ in 0..20 {
-                s.step().unwrap();
-            }
-        });
+        let n = allocations_of_20(|| s.step());
         assert_eq!(n, 0, "Ku = {ku}: 20 network steps allocated {n} times");
     }
 }

@@ -179,10 +179,7 @@ const DEGREE: usize = 2;
 const TOLERANCE_MMHG: f64 = 0.01;
 
 fn criterion() -> PeriodicCriterion<f64> {
-    PeriodicCriterion {
-        tolerance: TOLERANCE_MMHG * MMHG_PA,
-        ..PeriodicCriterion::default()
-    }
+    PeriodicCriterion::default().tolerance(TOLERANCE_MMHG * MMHG_PA)
 }
 
 /// Every measure, rounded to the tables' two decimals, at most the largest

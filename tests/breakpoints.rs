@@ -83,13 +83,8 @@ fn departure(before: &[Sample<f64>], after: &[Sample<f64>], q: f64) -> (f64, f64
 
 /// The departure from rest at P_REST after `steps` steps on N = 100.
 fn at_rest(model: Stepped, degree: usize, steps: usize, scheme: Scheme) -> (f64, f64) {
-    let mut s = SolverBuilder::new(model)
-        .degree(degree)
-        .elements(100)
+    let mut s = common::solvers::rest_builder(model, 100, degree, P_REST)
         .scheme(scheme)
-        .inlet(BoundaryCondition::flow(0.0))
-        .outlet(BoundaryCondition::pressure(P_REST))
-        .initial_condition(InitialCondition::RestAt(P_REST))
         .build()
         .unwrap();
     // the builder put nodes at the three breakpoints
@@ -284,15 +279,12 @@ fn a_pulse_is_reflected_at_a_step_as_acoustics_predicts() {
 fn jacobian_with_breakpoints_matches_finite_differences() {
     for extended in [false, true] {
         for scheme in Scheme::ALL {
-            let mut s = SolverBuilder::new(stepped(extended, cases::NU, true))
-                .scheme(scheme)
-                .elements(30)
-                .degree(2)
-                .initial_condition(InitialCondition::UniformFlow(2.0))
-                .inlet(BoundaryCondition::flow(2.29))
-                .outlet(BoundaryCondition::pressure(0.0))
-                .build()
-                .unwrap();
+            let mut s =
+                common::solvers::flow_builder(stepped(extended, cases::NU, true), 30, 2, 2.29)
+                    .scheme(scheme)
+                    .initial_condition(InitialCondition::UniformFlow(2.0))
+                    .build()
+                    .unwrap();
             s.advance_steps(200).unwrap();
             let u = s.state_vector().to_vec();
             let n = s.degrees_of_freedom();
@@ -372,15 +364,16 @@ fn newton_through_steps_equals_a_network_of_joined_vessels() {
             network.evaluate(k, z - starts[k]).unwrap().pressure
         };
         for scheme in [Scheme::Plain, Scheme::WellBalancedMoving] {
-            let mut s = SolverBuilder::new(stepped_with(extended, cases::NU, false, profile))
-                .scheme(scheme)
-                .elements(100)
-                .degree(2)
-                .initial_condition(InitialCondition::UniformFlow(q))
-                .inlet(BoundaryCondition::flow(q))
-                .outlet(BoundaryCondition::pressure(0.0))
-                .build()
-                .unwrap();
+            let mut s = common::solvers::flow_builder(
+                stepped_with(extended, cases::NU, false, profile),
+                100,
+                2,
+                q,
+            )
+            .scheme(scheme)
+            .initial_condition(InitialCondition::UniformFlow(q))
+            .build()
+            .unwrap();
             let report = SteadySolver::default().solve(&mut s).unwrap();
             let p0 = s.evaluate(0.0).unwrap().pressure;
             let worst = (0..=200)

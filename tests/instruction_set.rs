@@ -18,16 +18,13 @@ fn vectorised_and_baseline_kernels_agree_bitwise() {
     );
     for degree in 0..=5 {
         for gamma in [2.0, 9.0] {
-            let q0 = std::f64::consts::PI * 0.18f64.powi(2) * 22.5;
             let mut solver =
                 SolverBuilder::new(ExtendedModel::new(common::cases::stenosis(0.5, gamma)))
                     // an element count that is not a multiple of any lane width
                     .elements(37)
                     .degree(degree)
-                    .inlet(BoundaryCondition::flow(Waveform::function(
-                        move |t: f64| {
-                            q0 * (1.0 + 0.5 * (2.0 * std::f64::consts::PI * t / 0.01).sin())
-                        },
+                    .inlet(BoundaryCondition::flow(common::cases::sinusoidal_inflow(
+                        0.5, 0.01,
                     )))
                     .outlet(BoundaryCondition::pressure(0.0))
                     .build()

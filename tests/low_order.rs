@@ -9,16 +9,11 @@
 mod common;
 
 use bloodflow1d::prelude::*;
-use common::cases::{PEAK_VELOCITY, stenosis};
+use common::cases::stenosis;
 
 fn steady(elements: usize, degree: usize) -> Vec<Sample<f64>> {
-    let mut s = SolverBuilder::new(ExtendedModel::new(stenosis(0.5, 9.0)))
-        .elements(elements)
-        .degree(degree)
-        .inlet(BoundaryCondition::poiseuille_peak_velocity(PEAK_VELOCITY))
-        .outlet(BoundaryCondition::pressure(0.0))
-        .build()
-        .unwrap();
+    let mut s =
+        common::solvers::paper_solver(ExtendedModel::new(stenosis(0.5, 9.0)), elements, degree);
     SteadySolver::default().solve(&mut s).unwrap();
     s.sample(601).unwrap()
 }
@@ -70,13 +65,10 @@ fn spurious_flow_at_rest_over_the_stenosis() {
         (1, (9.0, 15.0), (1.1e4, 1.9e4)),
         (2, (1.1, 1.9), (8e2, 1.3e3)),
     ] {
-        let mut s = SolverBuilder::new(ExtendedModel::new(stenosis(0.5, 9.0)))
-            .elements(100)
-            .degree(k)
-            .inlet(BoundaryCondition::flow(0.0))
-            .outlet(BoundaryCondition::pressure(0.0))
-            .build()
-            .unwrap();
+        let mut s =
+            common::solvers::flow_builder(ExtendedModel::new(stenosis(0.5, 9.0)), 100, k, 0.0)
+                .build()
+                .unwrap();
         s.advance_to(0.5).unwrap();
         let samples = s.sample(601).unwrap();
         let u = samples.iter().map(|x| x.velocity.abs()).fold(0.0, f64::max);

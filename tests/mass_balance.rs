@@ -17,17 +17,11 @@ fn check<M: Model<f64>>(model: M) {
 
 fn check_with<M: Model<f64>>(model: M, scheme: Scheme) {
     let length = model.length();
-    let q0 = std::f64::consts::PI * 0.18f64.powi(2) * 22.5;
-    let mut s = SolverBuilder::new(model)
-        .scheme(scheme)
-        .elements(50)
-        .degree(2)
-        .inlet(BoundaryCondition::flow(Waveform::function(
-            move |t: f64| q0 * (1.0 + 0.8 * (2.0 * std::f64::consts::PI * t / 0.02).sin()),
-        )))
-        .outlet(BoundaryCondition::pressure(0.0))
-        .build()
-        .unwrap();
+    let mut s =
+        common::solvers::flow_builder(model, 50, 2, common::cases::sinusoidal_inflow(0.8, 0.02))
+            .scheme(scheme)
+            .build()
+            .unwrap();
     let v0 = s.volume();
     s.advance_to(0.013 * length / 6.0).unwrap();
     let dv = s.volume() - v0;

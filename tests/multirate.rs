@@ -4,6 +4,8 @@
 //! (errors against a global-step run at a 16 times smaller step, on the
 //! same mesh), and the results agree with the global step's.
 
+mod common;
+
 mod network_common;
 
 use bloodflow1d::prelude::*;
@@ -15,19 +17,7 @@ type Model = ClassicalModel<f64, Uniform<f64>, SqrtAreaWall<f64>, PowerLawProfil
 /// A long parent on a coarse mesh splits into a short, finely meshed
 /// daughter and a long one: three stable steps a factor 2 to 8 apart.
 fn network(stepping: TimeStepping, cfl: f64) -> NetworkSolver<f64, Model> {
-    let vessel = |l: f64, r: f64| {
-        let wall = SqrtAreaWall::thin_shell(0.1 * r, 4.0e5, 0.5, r, 0.0).unwrap();
-        let fluid = Fluid::with_dynamic_viscosity(1060.0, 4.0e-3).unwrap();
-        ClassicalModel::new(
-            Vessel::new(
-                Uniform::new(l, r).unwrap(),
-                wall,
-                PowerLawProfile::from_gamma(9.0).unwrap(),
-                fluid,
-            )
-            .unwrap(),
-        )
-    };
+    let vessel = common::cases::si_tube;
     let pulse = |t: f64| 2.0e-6 * (-4.0e3 * (t - 0.03) * (t - 0.03)).exp();
     let mut net = NetworkBuilder::new();
     let parent = net.add_vessel(

@@ -5,12 +5,15 @@
 mod network_common;
 
 use bloodflow1d::error::NumericsError;
+use bloodflow1d::network::{EndPressure, JunctionPressure};
 use bloodflow1d::network::{JunctionCoupling, PressureContinuity};
 use bloodflow1d::numerics::newton::NewtonWorkspace;
 use bloodflow1d::numerics::time::StageHook;
 use bloodflow1d::prelude::*;
 use bloodflow1d::solver::network::{NetworkBuilder, NetworkSolver, VesselId};
-use network_common::{Classical, boundary_inflow, junction_imbalance, sv_vessel, total_volume};
+use network_common::{
+    Classical, boundary_inflow, junction_imbalance, sv_daughter, sv_parent, sv_vessel, total_volume,
+};
 
 /// svOneDSolver's `bifurcation_P` / `bifurcation_R`: seg0 (L 8.6, area
 /// 2.3235) splits into seg1 and seg2 (L 8.5, area 1.131 each), steady
@@ -20,29 +23,11 @@ fn sv_bifurcation(
     continuity: PressureContinuity,
 ) -> (NetworkSolver<f64, Classical>, [VesselId; 3]) {
     let mut net = NetworkBuilder::new();
-    let seg0 = net.add_vessel(
-        "seg0",
-        SolverBuilder::new(sv_vessel(8.6, 2.32352192659501))
-            .elements(20)
-            .inlet(BoundaryCondition::flow(7.985)),
-    );
-    let seg1 = net.add_vessel(
-        "seg1",
-        SolverBuilder::new(sv_vessel(8.5, 1.13097335529233))
-            .elements(20)
-            .outlet(outlet()),
-    );
-    let seg2 = net.add_vessel(
-        "seg2",
-        SolverBuilder::new(sv_vessel(8.5, 1.13097335529233))
-            .elements(20)
-            .outlet(outlet()),
-    );
+    let seg0 = net.add_vessel("seg0", sv_parent(20).inlet(BoundaryCondition::flow(7.985)));
+    let seg1 = net.add_vessel("seg1", sv_daughter(20).outlet(outlet()));
+    let seg2 = net.add_vessel("seg2", sv_daughter(20).outlet(outlet()));
     net.join([seg0.outlet(), seg1.inlet(), seg2.inlet()]);
-    net.coupling(JunctionCoupling {
-        continuity,
-        ..Default::default()
-    });
+    net.coupling(JunctionCoupling::default().continuity(continuity));
     let mut solver = net.build().unwrap();
     let report = SteadySolver::default().solve(&mut solver).unwrap();
     eprintln!(
@@ -280,12 +265,10 @@ fn last_cycle_distance(
 fn the_estimated_distance_stops_within_its_tolerance_of_the_periodic_state() {
     let run = |measure, tolerance| {
         let (mut s, inflow) = ibif(6, 2);
-        let criterion = PeriodicCriterion {
-            measure,
-            tolerance,
-            max_cycles: 100,
-            ..PeriodicCriterion::default()
-        };
+        let criterion = PeriodicCriterion::default()
+            .measure(measure)
+            .tolerance(tolerance)
+            .max_cycles(100);
         let report = s.run_periodic(criterion).unwrap();
         (s, report, inflow.period())
     };
@@ -421,25 +404,19 @@ fn sv_bifurcation_unsolved() -> NetworkSolver<f64, Classical> {
     let mut net = NetworkBuilder::new();
     let seg0 = net.add_vessel(
         "seg0",
-        SolverBuilder::new(sv_vessel(8.6, 2.32352192659501))
-            .elements(4)
+        sv_parent(4)
             .initial_condition(InitialCondition::UniformFlow(7.985))
             .inlet(BoundaryCondition::flow(7.985)),
     );
     let mut daughter = |name| {
         net.add_vessel(
             name,
-            SolverBuilder::new(sv_vessel(8.5, 1.13097335529233))
-                .elements(4)
-                .outlet(BoundaryCondition::pressure(4000.0)),
+            sv_daughter(4).outlet(BoundaryCondition::pressure(4000.0)),
         )
     };
     let (seg1, seg2) = (daughter("seg1"), daughter("seg2"));
     net.join([seg0.outlet(), seg1.inlet(), seg2.inlet()]);
-    net.coupling(JunctionCoupling {
-        max_iterations: 0,
-        ..Default::default()
-    });
+    net.coupling(JunctionCoupling::default().max_iterations(0));
     net.build().unwrap()
 }
 
@@ -448,13 +425,8 @@ fn sv_bifurcation_unsolved() -> NetworkSolver<f64, Classical> {
 fn the_network_builder_refuses_incomplete_or_contradictory_networks() {
     let build = |inlet_on_junction: bool, outlet_given: bool, same_name: bool| {
         let mut net = NetworkBuilder::new();
-        let seg0 = net.add_vessel(
-            "seg0",
-            SolverBuilder::new(sv_vessel(8.6, 2.32352192659501))
-                .elements(2)
-                .inlet(BoundaryCondition::flow(7.985)),
-        );
-        let mut b = SolverBuilder::new(sv_vessel(8.5, 1.13097335529233)).elements(2);
+        let seg0 = net.add_vessel("seg0", sv_parent(2).inlet(BoundaryCondition::flow(7.985)));
+        let mut b = sv_daughter(2);
         if inlet_on_junction {
             b = b.inlet(BoundaryCondition::flow(1.0));
         }
@@ -491,18 +463,11 @@ fn sv_bifurcation_with_resistances(
     r: f64,
 ) -> (NetworkSolver<f64, Classical>, [VesselId; 3]) {
     let mut net = NetworkBuilder::new();
-    let seg0 = net.add_vessel(
-        "seg0",
-        SolverBuilder::new(sv_vessel(8.6, 2.32352192659501))
-            .elements(4)
-            .inlet(BoundaryCondition::flow(inflow)),
-    );
+    let seg0 = net.add_vessel("seg0", sv_parent(4).inlet(BoundaryCondition::flow(inflow)));
     let mut daughter = |name| {
         net.add_vessel(
             name,
-            SolverBuilder::new(sv_vessel(8.5, 1.13097335529233))
-                .elements(4)
-                .outlet(Resistance::new(r, 0.0).unwrap()),
+            sv_daughter(4).outlet(Resistance::new(r, 0.0).unwrap()),
         )
     };
     let (seg1, seg2) = (daughter("seg1"), daughter("seg2"));
@@ -544,10 +509,7 @@ fn a_network_runs_to_its_steady_state_and_keeps_a_newton_workspace() {
     let (q, r) = (8.0e-6, 8.0e7);
     let (mut marched, [_, d1, d2]) = soft_bifurcation(q, r);
     let report = marched
-        .run_to_steady(SteadyCriterion {
-            tolerance: 1e-9,
-            max_time: 5.0,
-        })
+        .run_to_steady(SteadyCriterion::default().tolerance(1e-9).max_time(5.0))
         .unwrap();
     let (mut solved, _) = soft_bifurcation(q, r);
     let mut workspace = NewtonWorkspace::new();
@@ -622,17 +584,10 @@ fn stage_hooks_run_on_a_network_and_multirate_refuses_them() {
     assert_eq!(count.load(std::sync::atomic::Ordering::Relaxed), 30);
     let mut multirate = {
         let mut b = NetworkBuilder::new();
-        let a = b.add_vessel(
-            "a",
-            SolverBuilder::new(sv_vessel(8.6, 2.32352192659501))
-                .elements(2)
-                .inlet(BoundaryCondition::flow(1.0)),
-        );
+        let a = b.add_vessel("a", sv_parent(2).inlet(BoundaryCondition::flow(1.0)));
         let c = b.add_vessel(
             "c",
-            SolverBuilder::new(sv_vessel(8.5, 1.13097335529233))
-                .elements(2)
-                .outlet(Resistance::new(1000.0, 0.0).unwrap()),
+            sv_daughter(2).outlet(Resistance::new(1000.0, 0.0).unwrap()),
         );
         b.join([a.outlet(), c.inlet()]);
         b.time_stepping(bloodflow1d::solver::network::TimeStepping::Multirate { max_levels: 2 });
@@ -662,12 +617,7 @@ fn a_vessel_run_setting_inside_a_network_is_refused() {
         ),
     ] {
         let mut net = NetworkBuilder::new();
-        let a = net.add_vessel(
-            "a",
-            SolverBuilder::new(sv_vessel(8.6, 2.32352192659501))
-                .elements(2)
-                .inlet(BoundaryCondition::flow(1.0)),
-        );
+        let a = net.add_vessel("a", sv_parent(2).inlet(BoundaryCondition::flow(1.0)));
         let c = net.add_vessel(
             "c",
             b.elements(2).outlet(Resistance::new(1000.0, 0.0).unwrap()),
@@ -690,10 +640,7 @@ fn the_radial_field_of_a_vessel_of_a_network() {
     use bloodflow1d::radial::{FlowDivergence, KinematicReconstruction, RadialField};
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/openbf/ibif.yaml");
     let model = OpenBfModel::read(path, Strictness::Strict).unwrap();
-    let options = OpenBfOptions {
-        element_length: 0.01,
-        ..OpenBfOptions::default()
-    };
+    let options = OpenBfOptions::default().element_length(0.01);
     let mut net = model.network(&options).unwrap().build().unwrap();
     net.advance_to(0.2).unwrap();
     let d1 = net.vessel_index("d1").unwrap();
@@ -778,5 +725,127 @@ fn a_sweep_of_networks() {
         // (the neighbour's solution, rest): their states agree to what
         // that target resolves (2e-8 of p here, through the stiff walls)
         assert!((p_sweep / p - 1.0).abs() < 1e-7, "{q}: {p_sweep} vs {p}");
+    }
+}
+
+/// An error inside one vessel names it and carries its index: at build time
+/// (a vessel's bad setting) and at run time (a step too large for the
+/// daughters' resistance outlets, whatever vessel fails first).
+#[test]
+fn an_error_in_a_vessel_carries_its_name_and_index() {
+    let mut net = NetworkBuilder::new();
+    let a = net.add_vessel("a", sv_parent(4).inlet(BoundaryCondition::flow(1.0)));
+    let b = net.add_vessel(
+        "b",
+        sv_daughter(4)
+            .degree(99)
+            .outlet(BoundaryCondition::pressure(0.0)),
+    );
+    net.join([a.outlet(), b.inlet()]);
+    let Err(Error::InVessel {
+        vessel,
+        index,
+        source,
+    }) = net.build()
+    else {
+        panic!("the degree 99 of vessel b is refused");
+    };
+    assert_eq!((vessel.as_str(), index), ("b", Some(b.0)));
+    assert!(
+        matches!(*source, Error::Parameter(ref p) if p.parameter == "degree"),
+        "{source}"
+    );
+
+    let (mut s, ids) = sv_bifurcation_with_resistances(7.985, 1000.0);
+    s.set_time_step(bloodflow1d::numerics::time::TimeStep::Fixed(0.5))
+        .unwrap();
+    let e = s.advance_steps(5).unwrap_err();
+    let Error::InVessel {
+        vessel,
+        index: Some(i),
+        ..
+    } = &e
+    else {
+        panic!("a non-physical state in a vessel, not {e}");
+    };
+    let names = ["seg0", "seg1", "seg2"];
+    assert!(ids.iter().any(|v| v.0 == *i), "{e}");
+    assert_eq!(vessel, names[*i], "{e}");
+}
+
+/// Total pressure, less K ρ U²/2 on the end the flow leaves the junction by
+/// (a vessel's inlet): a junction with a loss, one new type.
+struct LossyJunction(f64);
+
+impl JunctionPressure<f64> for LossyJunction {
+    fn name(&self) -> &str {
+        "lossy"
+    }
+    fn pressure(&self, end: &EndPressure<f64>) -> (f64, f64) {
+        let (p, slope) = PressureContinuity::Total.pressure(end);
+        if end.side != Side::Left {
+            return (p, slope);
+        }
+        let (dynamic, d_dynamic) = end.dynamic_pressure();
+        (p + self.0 * dynamic, slope + self.0 * d_dynamic)
+    }
+}
+
+/// Two of svOneDSolver's parent segments in series (steady inflow 7.985
+/// cm³/s, p = 0 at the outlet) joined by `join`.
+fn two_segments(
+    join: impl FnOnce(&mut NetworkBuilder<f64, Classical>, [VesselId; 2]),
+) -> NetworkSolver<f64, Classical> {
+    let mut net = NetworkBuilder::new();
+    let a = net.add_vessel(
+        "a",
+        sv_parent(16)
+            .degree(3)
+            .inlet(BoundaryCondition::flow(7.985)),
+    );
+    let b = net.add_vessel(
+        "b",
+        sv_parent(16)
+            .degree(3)
+            .outlet(BoundaryCondition::pressure(0.0)),
+    );
+    join(&mut net, [a, b]);
+    let mut s = net.build().unwrap();
+    SteadySolver::default().solve(&mut s).unwrap();
+    s
+}
+
+/// A junction's own pressure law: the static one given per junction is the
+/// coupling's static continuity to the bit, and a lossy junction takes K ρ
+/// U²/2 of total pressure across it (the steady traces at both sides, to
+/// the discretisation error: 1e-6 of the loss).
+#[test]
+fn a_junction_keeps_its_own_pressure_law() {
+    let per_junction = two_segments(|net, [a, b]| {
+        net.join_with([a.outlet(), b.inlet()], PressureContinuity::Static);
+    });
+    let coupled = two_segments(|net, [a, b]| {
+        net.join([a.outlet(), b.inlet()]);
+        net.coupling(JunctionCoupling::default().continuity(PressureContinuity::Static));
+    });
+    assert_eq!(per_junction.state_vector(), coupled.state_vector());
+
+    let total = |s: &NetworkSolver<f64, Classical>, v: usize, z: f64| {
+        let x = s.evaluate(v, z).unwrap();
+        x.pressure + 0.5 * 1.06 * x.velocity * x.velocity
+    };
+    for k in [0.0, 1.0, 4.0] {
+        let s = two_segments(|net, [a, b]| {
+            net.join_with([a.outlet(), b.inlet()], LossyJunction(k));
+        });
+        let downstream = s.evaluate(1, 0.0).unwrap();
+        let loss = k * 0.5 * 1.06 * downstream.velocity * downstream.velocity;
+        let jump = total(&s, 0, 8.6) - total(&s, 1, 0.0);
+        let dynamic = 0.5 * 1.06 * downstream.velocity.powi(2);
+        eprintln!("K = {k}: jump {jump:.9e}, loss {loss:.9e}, dynamic {dynamic:.3e}");
+        assert!(
+            (jump - loss).abs() < 1e-6 * dynamic,
+            "K = {k}: jump {jump} against {loss}"
+        );
     }
 }

@@ -22,21 +22,16 @@ fn run_to_periodic(
 ) -> NetworkSolver<f64, OpenBfVesselModel> {
     let path = format!("{}/tests/data/openbf/{file}", env!("CARGO_MANIFEST_DIR"));
     let model = OpenBfModel::read(&path, strictness).unwrap();
-    let options = OpenBfOptions {
-        degree: 1,
-        ..OpenBfOptions::default()
-    };
+    let options = OpenBfOptions::default().degree(1);
     let mut builder = model.network(&options).unwrap();
     builder.time_stepping(stepping);
     let mut net = builder.build().unwrap();
     let newton = model.settle(&mut net, &SteadySolver::default()).unwrap();
     let v0 = total_volume(&net);
     let in0 = boundary_inflow(&net);
-    let criterion = PeriodicCriterion {
-        tolerance: model.solver.convergence_tolerance * MMHG_PA,
-        max_cycles: 12,
-        ..PeriodicCriterion::default()
-    };
+    let criterion = PeriodicCriterion::default()
+        .tolerance(model.solver.convergence_tolerance * MMHG_PA)
+        .max_cycles(12);
     let report = net.run_periodic(criterion).unwrap();
     let (_, junctions) = net.junction_report();
     let balance = (total_volume(&net) - v0 - (boundary_inflow(&net) - in0)).abs() / v0;

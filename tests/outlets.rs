@@ -161,10 +161,7 @@ fn steady_newton_solves_for_the_capacitor_pressure() {
 
     let mut march = build();
     march
-        .run_to_steady(SteadyCriterion {
-            tolerance: 1e-9,
-            max_time: 50.0,
-        })
+        .run_to_steady(SteadyCriterion::default().tolerance(1e-9).max_time(50.0))
         .unwrap();
     let (a, b) = (newton.coefficients(), march.coefficients());
     let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));

@@ -111,13 +111,7 @@ proptest! {
                 PowerLawProfile::from_gamma(gamma)?,
                 Fluid::new(rho, nu)?,
             )?;
-            SolverBuilder::new(ExtendedModel::new(vessel))
-                .elements(elements)
-                .degree(degree)
-                .cfl(cfl)
-                .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
-                .outlet(BoundaryCondition::pressure(0.0))
-                .build()
+            common::solvers::paper_builder(ExtendedModel::new(vessel), elements, degree).cfl(cfl).build()
         })();
         let valid = severity > 0.0 && severity < 1.0 && gamma > 0.0 && nu >= 0.0 && h > 0.0
             && e > 0.0 && (0.0..=0.5).contains(&sigma) && rho > 0.0 && elements > 0

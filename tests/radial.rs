@@ -9,6 +9,8 @@ use bloodflow1d::prelude::*;
 use bloodflow1d::radial::{FlowDivergence, KinematicReconstruction, RadialField, Section};
 use std::f64::consts::PI;
 
+type Extended = ExtendedModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
+
 const GAMMA: f64 = 9.0;
 
 /// A mass-conserving travelling wave: A = A0 (1 + ε sin(kz - ωt)),
@@ -55,17 +57,7 @@ fn wall_velocity_equals_dr_dt_for_a_mass_conserving_state() {
 /// discrete mass equation does, and u_r vanishes on the axis.
 #[test]
 fn pulsatile_dg_state_moves_the_wall_consistently() {
-    let q0 = PI * 0.18f64.powi(2) * 22.5;
-    let mut s = SolverBuilder::new(ExtendedModel::new(common::cases::stenosis(0.5, GAMMA)))
-        .elements(40)
-        .degree(3)
-        .inlet(BoundaryCondition::flow(Waveform::function(
-            move |t: f64| q0 * (1.0 + 0.5 * (2.0 * PI * t / 0.01).sin()),
-        )))
-        .outlet(BoundaryCondition::pressure(0.0))
-        .build()
-        .unwrap();
-    s.advance_to(0.0123).unwrap();
+    let mut s = pulsatile(0.5);
     let z: Vec<f64> = (0..=120).map(|i| 0.05 * i as f64).collect();
     let sections = s.sections(&z).unwrap();
     let r = recon();
@@ -148,12 +140,8 @@ fn steady_flow_in_a_straight_inviscid_vessel_is_parallel() {
     )
     .unwrap();
     let q = 1.5;
-    let mut s = SolverBuilder::new(ExtendedModel::new(vessel))
-        .elements(20)
-        .degree(2)
+    let mut s = common::solvers::flow_builder(ExtendedModel::new(vessel), 20, 2, q)
         .initial_condition(InitialCondition::UniformFlow(q))
-        .inlet(BoundaryCondition::flow(q))
-        .outlet(BoundaryCondition::pressure(0.0))
         .build()
         .unwrap();
     // the initial state is already the steady state; march a while to let
@@ -398,19 +386,20 @@ fn momentum_ode_matches_shooting_for_the_nonlinear_problem() {
 }
 
 fn pulsatile_sections(severity: f64) -> Vec<Section<f64>> {
-    let q0 = PI * 0.18f64.powi(2) * 22.5;
-    let mut s = SolverBuilder::new(ExtendedModel::new(common::cases::stenosis(severity, GAMMA)))
-        .elements(40)
-        .degree(3)
-        .inlet(BoundaryCondition::flow(Waveform::function(
-            move |t: f64| q0 * (1.0 + 0.5 * (2.0 * PI * t / 0.01).sin()),
-        )))
-        .outlet(BoundaryCondition::pressure(0.0))
+    let z: Vec<f64> = (0..=60).map(|i| 0.1 * i as f64).collect();
+    pulsatile(severity).sections(&z).unwrap()
+}
+
+/// The paper's stenosis under a sinusoidal inflow (mean 22.5 cm/s, 50 %,
+/// period 0.01 s) on 40 x P3, at t = 0.0123.
+fn pulsatile(severity: f64) -> Solver<f64, Extended> {
+    let inflow = common::cases::sinusoidal_inflow(0.5, 0.01);
+    let model = ExtendedModel::new(common::cases::stenosis(severity, GAMMA));
+    let mut s = common::solvers::flow_builder(model, 40, 3, inflow)
         .build()
         .unwrap();
     s.advance_to(0.0123).unwrap();
-    let z: Vec<f64> = (0..=60).map(|i| 0.1 * i as f64).collect();
-    s.sections(&z).unwrap()
+    s
 }
 
 /// Zeros of the Bessel function J1: where -β passes j_{1,k}^2 the
@@ -419,13 +408,11 @@ const J1_ZEROS: [f64; 2] = [3.831_705_970_207_512, 7.015_586_669_815_619];
 
 /// The steady states of the paper's three cases (Newton, 100 x P5).
 fn steady_sections(severity: f64, z: &[f64]) -> Vec<Section<f64>> {
-    let mut s = SolverBuilder::new(ExtendedModel::new(common::cases::stenosis(severity, GAMMA)))
-        .elements(100)
-        .degree(5)
-        .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
-        .outlet(BoundaryCondition::pressure(0.0))
-        .build()
-        .unwrap();
+    let mut s = common::solvers::paper_solver(
+        ExtendedModel::new(common::cases::stenosis(severity, GAMMA)),
+        100,
+        5,
+    );
     SteadySolver::default().solve(&mut s).unwrap();
     s.sections(z).unwrap()
 }

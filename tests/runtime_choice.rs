@@ -4,30 +4,20 @@
 //! differences). The consistency checks accept the shipped physics and name
 //! a wrong implementation.
 
+mod common;
+
 use std::sync::Arc;
 
 use bloodflow1d::physics::check::{check_geometry, check_wall_law};
 use bloodflow1d::physics::wall::GeometryPoint;
 use bloodflow1d::prelude::*;
 
-fn vessel() -> Vessel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>> {
-    Vessel::new(
-        PaperStenosis::new(6.0, 0.18, 0.5).unwrap(),
-        SqrtAreaWall::thin_shell(0.06, 5.02e6, 0.5, 0.18, 0.0).unwrap(),
-        PowerLawProfile::from_gamma(9.0).unwrap(),
-        Fluid::new(1.055, 0.04).unwrap(),
-    )
-    .unwrap()
+fn vessel() -> common::cases::StenosisVessel {
+    common::cases::stenosis(0.5, 9.0)
 }
 
 fn run<M: Model<f64> + 'static>(model: M) -> Vec<f64> {
-    let mut s = SolverBuilder::new(model)
-        .elements(30)
-        .degree(2)
-        .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
-        .outlet(BoundaryCondition::pressure(0.0))
-        .build()
-        .unwrap();
+    let mut s = common::solvers::paper_solver(model, 30, 2);
     s.advance_steps(200).unwrap();
     s.coefficients().to_vec()
 }
@@ -123,13 +113,7 @@ fn a_geometry_without_derivatives_gets_accurate_differences() {
             Fluid::new(1.055, 0.04).unwrap(),
         )
         .unwrap();
-        let mut s = SolverBuilder::new(ExtendedModel::new(v))
-            .elements(60)
-            .degree(3)
-            .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
-            .outlet(BoundaryCondition::pressure(0.0))
-            .build()
-            .unwrap();
+        let mut s = common::solvers::paper_solver(ExtendedModel::new(v), 60, 3);
         SteadySolver::default().solve(&mut s).unwrap();
         s.evaluate(0.0).unwrap().pressure
     };
@@ -212,12 +196,8 @@ type Extended = ExtendedModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerL
 
 /// 200 steps, then the Newton steady state, with the given flux.
 fn solved<F: NumericalFlux<f64, Extended>>(flux: F) -> (Vec<f64>, usize) {
-    let mut s = SolverBuilder::new(ExtendedModel::new(vessel()))
-        .elements(30)
-        .degree(2)
+    let mut s = common::solvers::paper_builder(ExtendedModel::new(vessel()), 30, 2)
         .numerical_flux(flux)
-        .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
-        .outlet(BoundaryCondition::pressure(0.0))
         .build()
         .unwrap();
     s.advance_steps(200).unwrap();

@@ -95,10 +95,7 @@ fn newton_agrees_with_time_marching() {
     assert!(report.residual <= 1e-8 && report.iterations < 100);
     let mut march = solver(60, 3, InitialCondition::UniformFlow(q));
     let r = march
-        .run_to_steady(SteadyCriterion {
-            tolerance: 1e-7,
-            max_time: 10.0,
-        })
+        .run_to_steady(SteadyCriterion::default().tolerance(1e-7).max_time(10.0))
         .unwrap();
     eprintln!("march: {} steps, {:.1} s", r.steps, r.wall.as_secs_f64());
     let (mut du, mut dp) = (0.0f64, 0.0f64);
@@ -162,14 +159,15 @@ fn readme_call_converges_on_every_mesh() {
 #[test]
 fn zero_inflow_reaches_its_steady_state() {
     for (n, k, q_bound, p_bound) in [(40, 2, 1.0, 2e4), (100, 5, 1e-3, 2.0)] {
-        let mut s = SolverBuilder::new(ExtendedModel::new(common::cases::stenosis(0.5, 9.0)))
-            .elements(n)
-            .degree(k)
-            .initial_condition(InitialCondition::UniformFlow(2.0))
-            .inlet(BoundaryCondition::flow(0.0))
-            .outlet(BoundaryCondition::pressure(0.0))
-            .build()
-            .unwrap();
+        let mut s = common::solvers::flow_builder(
+            ExtendedModel::new(common::cases::stenosis(0.5, 9.0)),
+            n,
+            k,
+            0.0,
+        )
+        .initial_condition(InitialCondition::UniformFlow(2.0))
+        .build()
+        .unwrap();
         let r = SteadySolver::default().solve(&mut s).unwrap();
         let samples = s.sample(601).unwrap();
         let q = samples.iter().map(|x| x.flow.abs()).fold(0.0, f64::max);
@@ -187,12 +185,10 @@ fn zero_inflow_reaches_its_steady_state() {
 fn newton_reports_non_convergence_and_keeps_the_best_state() {
     let mut s = solver(40, 2, InitialCondition::Rest);
     let initial = s.state_vector().to_vec();
-    let e = SteadySolver {
-        max_iterations: 2,
-        ..SteadySolver::default()
-    }
-    .solve(&mut s)
-    .unwrap_err();
+    let e = SteadySolver::default()
+        .max_iterations(2)
+        .solve(&mut s)
+        .unwrap_err();
     let Error::SteadyNewtonNotConverged {
         iterations,
         residual,
@@ -218,10 +214,7 @@ fn newton_reports_non_convergence_and_keeps_the_best_state() {
     let kept = bloodflow1d::numerics::newton::steady_residual(&u[..n], speed, &r[..n]);
     assert!((kept - best).abs() <= 1e-12 * best, "{kept} vs {best}");
     assert!(SteadySolver::with_tolerance(-1.0).is_err());
-    let bad = SteadySolver {
-        round_off_factor: 0.5,
-        ..SteadySolver::default()
-    };
+    let bad = SteadySolver::default().round_off_factor(0.5);
     assert!(
         matches!(bad.solve(&mut s), Err(Error::Parameter(p)) if p.parameter == "round_off_factor")
     );
@@ -244,14 +237,10 @@ fn newton_takes_any_source_discretisation_with_a_jacobian() {
     SteadySolver::default().solve(&mut plain).unwrap();
     // a zero forcing: the same discrete problem through `Forced`
     let forced = |law: Extended| {
-        SolverBuilder::new(law)
-            .elements(20)
-            .degree(2)
+        common::solvers::paper_builder(law, 20, 2)
             .source_discretization(Forced::new(Pointwise, |_z: f64, _t: f64| {
                 State::new(0.0, 0.0)
             }))
-            .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
-            .outlet(BoundaryCondition::pressure(0.0))
             .initial_condition(InitialCondition::UniformFlow(2.0))
             .build()
             .unwrap()
@@ -260,12 +249,8 @@ fn newton_takes_any_source_discretisation_with_a_jacobian() {
     SteadySolver::default().solve(&mut s).unwrap();
     assert_eq!(s.coefficients(), plain.coefficients());
 
-    let mut none = SolverBuilder::new(plain.model().clone())
-        .elements(20)
-        .degree(2)
+    let mut none = common::solvers::paper_builder(plain.model().clone(), 20, 2)
         .source_discretization(NoJacobian)
-        .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
-        .outlet(BoundaryCondition::pressure(0.0))
         .build()
         .unwrap();
     let err = SteadySolver::default().solve(&mut none).unwrap_err();

@@ -62,6 +62,18 @@ enum Kind {
     ExtendedConsistent,
 }
 
+/// max |U - U_ref|/U_ref and max |p - p_ref|/dp at every 200th ODE node
+/// (601 points 0.01 apart).
+fn errors<M: Model<f64>>(solver: &Solver<f64, M>, r: &Reference, dp: f64) -> (f64, f64) {
+    let (mut eu, mut ep) = (0.0f64, 0.0f64);
+    for i in (0..r.z.len()).step_by(200) {
+        let s = solver.evaluate(r.z[i]).unwrap();
+        eu = eu.max((s.velocity - r.velocity[i]).abs() / r.velocity[i]);
+        ep = ep.max((s.pressure - r.pressure[i]).abs() / dp);
+    }
+    (eu, ep)
+}
+
 fn reference(gamma: f64, kind: Kind) -> Reference {
     let pi = std::f64::consts::PI;
     let g_stiff = H * E / ((1.0 - SIGMA * SIGMA) * RMAX * RMAX) / pi.sqrt();
@@ -128,29 +140,16 @@ fn reference(gamma: f64, kind: Kind) -> Reference {
 
 fn compare<M: Model<f64> + Clone>(model: M, gamma: f64, kind: Kind) -> f64 {
     let newton_model = model.clone();
-    let mut solver = SolverBuilder::new(model)
-        .elements(100)
-        .degree(5)
+    let mut solver = common::solvers::paper_builder(model, 100, 5)
         .initial_condition(InitialCondition::UniformFlow(inflow()))
-        .inlet(BoundaryCondition::poiseuille_peak_velocity(PEAK_VELOCITY))
-        .outlet(BoundaryCondition::pressure(0.0))
         .build()
         .unwrap();
     let report = solver
-        .run_to_steady(SteadyCriterion {
-            tolerance: 1e-6,
-            max_time: 10.0,
-        })
+        .run_to_steady(SteadyCriterion::default().tolerance(1e-6).max_time(10.0))
         .unwrap();
     let r = reference(gamma, kind);
     let dp = r.pressure[0] - r.pressure[r.pressure.len() - 1];
-    let (mut eu, mut ep) = (0.0f64, 0.0f64);
-    // every 200th ODE node: 601 points 0.01 apart
-    for i in (0..r.z.len()).step_by(200) {
-        let s = solver.evaluate(r.z[i]).unwrap();
-        eu = eu.max((s.velocity - r.velocity[i]).abs() / r.velocity[i]);
-        ep = ep.max((s.pressure - r.pressure[i]).abs() / dp);
-    }
+    let (eu, ep) = errors(&solver, &r, dp);
     eprintln!(
         "{} gamma={gamma}: t={:.3} steps={} residual={:.2e}; max rel err U {eu:.2e}, p/dp {ep:.2e}, p(0)={:.4}",
         solver.model().name(),
@@ -164,23 +163,12 @@ fn compare<M: Model<f64> + Clone>(model: M, gamma: f64, kind: Kind) -> f64 {
 
     // The Newton steady solver from the paper's initial state (rest), same
     // resolution, same reference.
-    let mut newton = SolverBuilder::new(newton_model)
-        .elements(100)
-        .degree(5)
-        .inlet(BoundaryCondition::poiseuille_peak_velocity(PEAK_VELOCITY))
-        .outlet(BoundaryCondition::pressure(0.0))
-        .build()
-        .unwrap();
+    let mut newton = common::solvers::paper_solver(newton_model, 100, 5);
     let nr = SteadySolver::with_tolerance(1e-8)
         .unwrap()
         .solve(&mut newton)
         .unwrap();
-    let (mut nu_err, mut np_err) = (0.0f64, 0.0f64);
-    for i in (0..r.z.len()).step_by(200) {
-        let s = newton.evaluate(r.z[i]).unwrap();
-        nu_err = nu_err.max((s.velocity - r.velocity[i]).abs() / r.velocity[i]);
-        np_err = np_err.max((s.pressure - r.pressure[i]).abs() / dp);
-    }
+    let (nu_err, np_err) = errors(&newton, &r, dp);
     eprintln!(
         "  Newton: {} iterations, {:.1} ms, residual {:.1e}; max rel err U {nu_err:.2e}, p/dp {np_err:.2e}",
         nr.iterations,

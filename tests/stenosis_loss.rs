@@ -3,6 +3,8 @@
 //! expansion loss against formulas written out here from its definition
 //! (docs/theory.md, section 16), not taken from the code under test.
 
+mod common;
+
 mod network_common;
 
 use bloodflow1d::physics::loss::{
@@ -595,13 +597,7 @@ fn paper_vessel(
 }
 
 fn steady_inlet_pressure<M: Model<f64>>(model: M) -> (f64, f64, usize) {
-    let mut s = SolverBuilder::new(model)
-        .elements(100)
-        .degree(3)
-        .inlet(BoundaryCondition::poiseuille_peak_velocity(45.0))
-        .outlet(BoundaryCondition::pressure(0.0))
-        .build()
-        .unwrap();
+    let mut s = common::solvers::paper_solver(model, 100, 3);
     let r = SteadySolver::default().solve(&mut s).unwrap();
     let inlet = s.evaluate(0.0).unwrap();
     (inlet.pressure, inlet.flow, r.iterations)

@@ -22,12 +22,8 @@ fn solver(severity: f64, elements: usize) -> Result<Solver<f64, Paper>, Error> {
         PowerLawProfile::from_gamma(9.0)?,
         Fluid::new(cases::RHO, cases::NU)?,
     )?;
-    SolverBuilder::new(ClassicalModel::new(vessel))
-        .elements(elements)
-        .degree(1)
+    common::solvers::flow_builder(ClassicalModel::new(vessel), elements, 1, Q)
         .initial_condition(InitialCondition::UniformFlow(Q))
-        .inlet(BoundaryCondition::flow(Q))
-        .outlet(BoundaryCondition::pressure(0.0))
         .build()
 }
 
@@ -92,10 +88,7 @@ fn failures_are_reported_in_place() {
         Err(Error::Parameter(p)) => assert_eq!(p.parameter, "severity"),
         other => panic!("expected the severity to be refused, got {other:?}"),
     }
-    let strict = SteadySolver {
-        max_iterations: 2,
-        ..SteadySolver::default()
-    };
+    let strict = SteadySolver::default().max_iterations(2);
     let results = inlet_pressures(&[0.3, 0.5], Sweep::new().threads(1).newton(strict));
     for r in &results {
         assert!(

@@ -17,16 +17,10 @@ fn vessel() -> Vessel<f64, Uniform<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>
 }
 
 fn run<M: Model<f64>>(model: M) -> Vec<f64> {
-    let q0 = std::f64::consts::PI * 0.18f64.powi(2) * 22.5;
-    let mut s = SolverBuilder::new(model)
-        .elements(40)
-        .degree(3)
-        .inlet(BoundaryCondition::flow(Waveform::function(
-            move |t: f64| q0 * (1.0 + 0.5 * (2.0 * std::f64::consts::PI * t / 0.01).sin()),
-        )))
-        .outlet(BoundaryCondition::pressure(0.0))
-        .build()
-        .unwrap();
+    let mut s =
+        common::solvers::flow_builder(model, 40, 3, common::cases::sinusoidal_inflow(0.5, 0.01))
+            .build()
+            .unwrap();
     s.advance_steps(1000).unwrap();
     s.coefficients().to_vec()
 }

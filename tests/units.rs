@@ -38,11 +38,8 @@ fn run(si: bool) -> (Vec<Sample<f64>>, RadialField<f64>, Vec<Vec<f64>>) {
         .outlet(BoundaryCondition::pressure(0.0))
         .build()
         .unwrap();
-    s.run_to_steady(SteadyCriterion {
-        tolerance: 1e-9,
-        max_time: 5.0,
-    })
-    .unwrap();
+    s.run_to_steady(SteadyCriterion::default().tolerance(1e-9).max_time(5.0))
+        .unwrap();
     let samples = s.sample(601).unwrap();
     // the kinematic radial reconstruction of the same state
     let z: Vec<f64> = samples.iter().map(|x| x.z).collect();

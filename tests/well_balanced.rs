@@ -51,20 +51,19 @@ fn at_rest<M: Model<f64> + 'static>(
     scheme: Scheme,
     p_rest: f64,
 ) -> (f64, f64) {
-    let mut solver = SolverBuilder::new(model)
-        .degree(degree)
-        .elements(elements)
-        .scheme(scheme)
-        .inlet(BoundaryCondition::flow(0.0))
-        .outlet(BoundaryCondition::pressure(p_rest))
-        .initial_condition(InitialCondition::RestAt(p_rest))
-        .build()
-        .unwrap();
-    let before = solver.sample(8 * elements).unwrap();
+    let solver = common::solvers::rest_builder(model, elements, degree, p_rest).scheme(scheme);
+    departure_after(solver.build().unwrap(), steps, 0.0)
+}
+
+/// The departure of a solver's state from its initial one after `steps`
+/// steps, at 8 points per element, for the steady flow `q`.
+fn departure_after<M: Model<f64>>(mut solver: Solver<f64, M>, steps: usize, q: f64) -> (f64, f64) {
+    let points = 8 * solver.system().operator().mesh().elements();
+    let before = solver.sample(points).unwrap();
     solver.advance_steps(steps).unwrap();
-    let after = solver.sample(8 * elements).unwrap();
+    let after = solver.sample(points).unwrap();
     let (a0, c0) = inlet_wave_speed(solver.model());
-    departure(&before, &after, a0, c0, 0.0)
+    departure(&before, &after, a0, c0, q)
 }
 
 /// Acceptance: after 10⁴ steps on the paper's mesh (N = 100) the 23, 40 and
@@ -483,20 +482,19 @@ fn moving_steady(
     let member = model.clone();
     let state = move |z: f64| member.equilibrium(theta, q, &member.point(z)).unwrap().0;
     let outlet = model.pressure(&state(cases::LENGTH), &model.point(cases::LENGTH));
-    let mut solver = SolverBuilder::new(model)
-        .degree(degree)
-        .elements(elements)
-        .scheme(scheme)
-        .inlet(BoundaryCondition::flow(q))
-        .outlet(BoundaryCondition::pressure(outlet))
-        .initial_state(state)
-        .build()
-        .unwrap();
-    let before = solver.sample(8 * elements).unwrap();
-    solver.advance_steps(steps).unwrap();
-    let after = solver.sample(8 * elements).unwrap();
-    let (a0, c0) = inlet_wave_speed(solver.model());
-    departure(&before, &after, a0, c0, q)
+    let inlet = BoundaryCondition::flow(q);
+    let solver = common::solvers::builder(
+        model,
+        elements,
+        degree,
+        inlet,
+        BoundaryCondition::pressure(outlet),
+    );
+    departure_after(
+        solver.scheme(scheme).initial_state(state).build().unwrap(),
+        steps,
+        q,
+    )
 }
 
 /// Acceptance (living man): inviscid steady flows of the classical model

@@ -289,10 +289,8 @@ pub fn bifurcation(
         continuity,
     } = *settings;
     let mut net = NetworkBuilder::new();
-    net.cfl(cfl).coupling(JunctionCoupling {
-        continuity,
-        ..JunctionCoupling::default()
-    });
+    net.cfl(cfl)
+        .coupling(JunctionCoupling::default().continuity(continuity));
     let p = net.add_vessel(
         "parent",
         SolverBuilder::new(kind.build(parent.vessel()?))

@@ -433,10 +433,9 @@ fn run<M: Model<f64>, V: Visit>(
             let mut progress =
                 ProgressPrinter::new(format!("{name} {case}%"), Duration::from_secs(5));
             solver.run_to_steady_with(
-                SteadyCriterion {
-                    tolerance: o.tolerance,
-                    max_time: 20.0,
-                },
+                SteadyCriterion::default()
+                    .tolerance(o.tolerance)
+                    .max_time(20.0),
                 &mut progress,
             )?
         }

@@ -277,11 +277,25 @@ fn describe(e: &Error) -> (Class, &'static str, Fields) {
             "Io",
             vec![("reason", io.to_string().into())],
         ),
-        Error::InVessel { vessel, source } => {
+        Error::InVessel {
+            vessel,
+            index,
+            source,
+        } => {
             let (class, kind, mut f) = describe(source);
             f.push(("vessel", vessel.clone().into()));
+            if let Some(i) = index {
+                f.push(("vessel_index", (*i).into()));
+            }
             (class, kind, f)
         }
+        // the crate's Error is non-exhaustive: a variant added there before
+        // this list is raised as the base class with its message
+        _ => (
+            class!(BloodflowError),
+            "Other",
+            vec![("reason", e.to_string().into())],
+        ),
     }
 }
 

@@ -132,10 +132,9 @@ impl Network {
     /// Python callables are added to `slots`.
     pub fn build_rust(&self, slots: &mut Vec<ErrorSlot>) -> Result<RsNetwork<f64, PyModel>, Error> {
         let mut net = NetworkBuilder::new();
-        net.coupling(bloodflow1d::network::junction::JunctionCoupling {
-            continuity: self.continuity,
-            ..Default::default()
-        });
+        net.coupling(
+            bloodflow1d::network::junction::JunctionCoupling::default().continuity(self.continuity),
+        );
         if let Some(c) = self.cfl {
             net.cfl(c);
         }
@@ -207,13 +206,11 @@ impl NetworkSolver {
                 )));
             }
         };
-        let options = OpenBfOptions {
-            model: model.parse().py()?,
-            degree,
-            element_length,
-            momentum,
-            ..Default::default()
-        };
+        let options = OpenBfOptions::default()
+            .model(model.parse().py()?)
+            .degree(degree)
+            .element_length(element_length)
+            .momentum(momentum);
         let (net, file) = py
             .detach(|| -> Result<_, Error> {
                 let file = OpenBfModel::read(&path, strictness)?;

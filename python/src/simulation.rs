@@ -357,10 +357,9 @@ impl Simulation {
         progress: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let d = SteadyCriterion::default();
-        let c = SteadyCriterion {
-            tolerance: tolerance.unwrap_or(d.tolerance),
-            max_time: max_time.unwrap_or(d.max_time),
-        };
+        let c = SteadyCriterion::default()
+            .tolerance(tolerance.unwrap_or(d.tolerance))
+            .max_time(max_time.unwrap_or(d.max_time));
         let mut obs = PyObserver::new(progress, "run_to_steady");
         let r = self.with(py, |s| each_sim!(s, s => s.run_to_steady_with(c, &mut obs)));
         run_report(py, &obs.result(r)?)

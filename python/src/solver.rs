@@ -10,7 +10,7 @@ use bloodflow1d::physics::any_model::{AnyModel, ModelKind};
 use bloodflow1d::physics::closure::PowerLawProfile as RsProfile;
 use bloodflow1d::physics::wall::SqrtAreaWall;
 use bloodflow1d::prelude::{
-    InitialCondition, PeriodicCriterion, RunReport, Sample, Side, SolverBuilder, State, StopReason,
+    InitialCondition, PeriodicCriterion, RunReport, Sample, Side, SolverBuilder, State,
 };
 use bloodflow1d::radial::RadialField as RsField;
 use pyo3::prelude::*;
@@ -309,13 +309,7 @@ pub fn run_report<'py>(py: Python<'py>, r: &RunReport<f64>) -> PyResult<Bound<'p
     d.set_item("t", r.t)?;
     d.set_item("steps", r.steps)?;
     d.set_item("wall_s", r.wall.as_secs_f64())?;
-    d.set_item(
-        "stop",
-        match r.stop {
-            StopReason::Reached => "reached",
-            StopReason::Observer => "observer",
-        },
-    )?;
+    d.set_item("stop", r.stop.name())?;
     d.set_item("residual", r.residual)?;
     d.set_item("cycles", r.cycles)?;
     d.set_item("periodic_change", r.periodic_change)?;
@@ -389,10 +383,7 @@ pub fn periodic(
     period: Option<f64>,
     measure: &str,
 ) -> PyResult<PeriodicCriterion<f64>> {
-    let mut c = PeriodicCriterion {
-        measure: measure.parse().py()?,
-        ..PeriodicCriterion::default()
-    };
+    let mut c = PeriodicCriterion::default().measure(measure.parse().py()?);
     if let Some(t) = tolerance {
         c.tolerance = t;
     }

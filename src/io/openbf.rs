@@ -225,8 +225,10 @@ pub enum Momentum {
     Profile,
 }
 
-/// How a network is built from an [`OpenBfModel`].
+/// How a network is built from an [`OpenBfModel`] (`OpenBfOptions::default()
+/// .degree(3).element_length(0.01)`).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct OpenBfOptions {
     /// The model in every vessel (default classical).
     pub model: ModelKind,
@@ -242,6 +244,15 @@ pub struct OpenBfOptions {
     /// CFL number of the global time step (default 0.5).
     pub cfl: f64,
 }
+
+crate::setters::setters!(impl[] OpenBfOptions {
+    model: ModelKind,
+    degree: usize,
+    element_length: f64,
+    momentum: Momentum,
+    continuity: PressureContinuity,
+    cfl: f64,
+});
 
 impl Default for OpenBfOptions {
     fn default() -> Self {
@@ -763,6 +774,7 @@ impl OpenBfModel {
     ) -> Result<OpenBfVesselModel, Error> {
         let in_vessel = |e: Error| Error::InVessel {
             vessel: v.label.clone(),
+            index: None,
             source: Box::new(e),
         };
         let geometry = LinearTaper::new(v.length, v.inlet_radius, v.outlet_radius)
@@ -889,7 +901,14 @@ impl OpenBfModel {
         });
         net.cfl(options.cfl);
         for (i, v) in self.vessels.iter().enumerate() {
-            let model = self.vessel_model(v, options)?;
+            let model = self.vessel_model(v, options).map_err(|e| match e {
+                Error::InVessel { vessel, source, .. } => Error::InVessel {
+                    vessel,
+                    index: Some(i),
+                    source,
+                },
+                e => e,
+            })?;
             let elements = ((v.length / options.element_length).ceil() as usize).max(1);
             let outlet = if topology.role(VesselEnd::outlet(i)) == crate::network::EndRole::Boundary
             {

@@ -143,7 +143,7 @@ impl<T: Real> Element<T> {
     /// is inertial (in `steady` mode the ends take the quasi-steady flow and
     /// q relaxes towards it, see the [module docs](self)); returns the ends'
     /// exterior states.
-    pub fn solve<'a, M: Model<T> + 'a>(
+    pub(crate) fn solve<'a, M: Model<T> + 'a>(
         &mut self,
         end: impl Fn(usize) -> JunctionEnd<'a, T, M>,
         flow: Option<T>,
@@ -331,7 +331,8 @@ impl<T: Real> Element<T> {
             u[1] = s * target;
             let (a, flow) = (u[0], u[1]);
             let lambda = eigenvalue(e.model, family, a, flow, e.point);
-            let (p, slope) = pressure_along_curve(e.model, e.point, &u, lambda, continuity);
+            let (p, slope) =
+                pressure_along_curve(e.model, e.point, &u, lambda, &continuity, k, e.side);
             if !(s * lambda < T::zero() && slope > T::zero() && p.is_finite()) {
                 return Err(fail(format!(
                     "end {k} ({} of its vessel) is not subsonic or its pressure does not \

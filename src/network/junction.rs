@@ -67,29 +67,114 @@ pub(crate) fn inflow_sign<T: Real>(side: Side) -> T {
     }
 }
 
-/// The junction pressure P of the state `u` at an end (p, or p + ρ U²/2)
-/// and its derivative dP/dA along the end's curve, on which dQ/dA = λ.
-pub(crate) fn pressure_along_curve<T: Real, M: Model<T>>(
+/// What a junction keeps equal at its ends besides conserving mass: each
+/// end's junction pressure P_j, a function of the end's state that must
+/// equal one P* for all of its ends (see the [module docs](self)).
+/// [`PressureContinuity`] (total or static pressure) is the shipped one and
+/// the default of every junction; a junction with losses is one more type,
+/// whose P_j of an end adds that end's loss (given to
+/// [`crate::solver::network::NetworkBuilder::join_with`]). Newton's method
+/// needs dP_j/dA_j along the end's curve, on which dQ/dA = λ.
+///
+/// A junction with a state of its own (a 0D compliance at the branch
+/// point) does not fit this trait: it needs an unknown of the network.
+pub trait JunctionPressure<T: Real>: Send + Sync {
+    /// A short name for messages.
+    fn name(&self) -> &str;
+    /// (P_j, dP_j/dA_j along the curve) at the end `end`.
+    fn pressure(&self, end: &EndPressure<T>) -> (T, T);
+}
+
+/// What an end gives its junction pressure: its state on its curve, the
+/// model's pressure there and its gradient, the blood's density and the
+/// incoming family's speed λ (dQ/dA along the curve).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub struct EndPressure<T> {
+    /// The end's place in the junction (the order of
+    /// [`crate::solver::network::NetworkBuilder::join`]'s list).
+    pub end: usize,
+    /// Which end of its vessel.
+    pub side: Side,
+    /// (A, Q) of the end.
+    pub state: State<T>,
+    /// The model's pressure p there.
+    pub pressure: T,
+    /// (∂p/∂A, ∂p/∂Q).
+    pub pressure_gradient: [T; 2],
+    /// ρ.
+    pub density: T,
+    /// λ of the incoming family.
+    pub speed: T,
+}
+
+impl<T: Real> EndPressure<T> {
+    /// dp/dA along the curve: ∂p/∂A + ∂p/∂Q λ.
+    #[inline]
+    pub fn pressure_slope(&self) -> T {
+        let [p_a, p_q] = self.pressure_gradient;
+        p_a + p_q * self.speed
+    }
+
+    /// The dynamic pressure ρ U²/2 and its derivative along the curve.
+    #[inline]
+    pub fn dynamic_pressure(&self) -> (T, T) {
+        let (u, rho, lambda) = (self.state, self.density, self.speed);
+        let v = u[1] / u[0];
+        (T::of(0.5) * rho * v * v, rho * (v * lambda - v * v) / u[0])
+    }
+}
+
+impl<T: Real> JunctionPressure<T> for PressureContinuity {
+    #[inline]
+    fn name(&self) -> &str {
+        match self {
+            Self::Total => "total pressure",
+            Self::Static => "static pressure",
+        }
+    }
+    #[inline]
+    fn pressure(&self, end: &EndPressure<T>) -> (T, T) {
+        let (p, slope) = (end.pressure, end.pressure_slope());
+        match self {
+            Self::Total => {
+                let (dynamic, d_slope) = end.dynamic_pressure();
+                (p + dynamic, slope + d_slope)
+            }
+            Self::Static => (p, slope),
+        }
+    }
+}
+
+/// The junction pressure P of the state `u` at end `end` of a junction by
+/// `law`, and its derivative dP/dA along the end's curve, on which dQ/dA =
+/// λ.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub(crate) fn pressure_along_curve<T: Real, M: Model<T>, L: JunctionPressure<T> + ?Sized>(
     model: &M,
     point: &M::Point,
     u: &State<T>,
     lambda: T,
-    continuity: PressureContinuity,
+    law: &L,
+    end: usize,
+    side: Side,
 ) -> (T, T) {
-    let [p_a, p_q] = model.pressure_gradient(u, point);
-    let mut p = model.pressure(u, point);
-    let mut slope = p_a + p_q * lambda;
-    if continuity == PressureContinuity::Total {
-        let rho = model.density();
-        let v = u[1] / u[0];
-        p += T::of(0.5) * rho * v * v;
-        slope += rho * (v * lambda - v * v) / u[0];
-    }
-    (p, slope)
+    law.pressure(&EndPressure {
+        end,
+        side,
+        state: *u,
+        pressure: model.pressure(u, point),
+        pressure_gradient: model.pressure_gradient(u, point),
+        density: model.density(),
+        speed: lambda,
+    })
 }
 
-/// How junctions are solved.
+/// How junctions are solved (`JunctionCoupling::default()
+/// .continuity(PressureContinuity::Static)`).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct JunctionCoupling {
     /// Which pressure is continuous.
     pub continuity: PressureContinuity,
@@ -104,6 +189,12 @@ pub struct JunctionCoupling {
     pub max_iterations: usize,
 }
 
+crate::setters::setters!(impl[] JunctionCoupling {
+    continuity: PressureContinuity,
+    tolerance: f64,
+    max_iterations: usize,
+});
+
 impl Default for JunctionCoupling {
     fn default() -> Self {
         Self {
@@ -116,7 +207,7 @@ impl Default for JunctionCoupling {
 
 /// What a junction sees of one of its ends at one stage.
 #[derive(Debug, Clone, Copy)]
-pub struct JunctionEnd<'a, T: Real, M: Model<T>> {
+pub(crate) struct JunctionEnd<'a, T: Real, M: Model<T>> {
     /// The vessel's model.
     pub model: &'a M,
     /// The model's coefficients at the end.
@@ -129,6 +220,7 @@ pub struct JunctionEnd<'a, T: Real, M: Model<T>> {
 
 /// A converged junction solve.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[non_exhaustive]
 pub struct JunctionSolution {
     /// Newton iterations taken.
     pub iterations: usize,
@@ -144,6 +236,7 @@ pub struct JunctionSolution {
 
 /// A junction solve that failed.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct JunctionFailure {
     /// Iterations taken.
     pub iterations: usize,
@@ -156,7 +249,7 @@ pub struct JunctionFailure {
 /// Per-end working values of a solve, kept between stages (the areas are
 /// the warm start).
 #[derive(Debug, Clone, Default)]
-pub struct JunctionScratch<T> {
+pub(crate) struct JunctionScratch<T> {
     /// The areas A_j of the last solution.
     pub areas: Vec<T>,
     /// The exterior states of the last solution.
@@ -188,8 +281,9 @@ impl JunctionCoupling {
     /// `scratch.areas.len()`), starting from `scratch.areas` where they are
     /// positive (else from the traces). On success `scratch.states` holds
     /// the exterior states.
-    pub fn solve<'a, T: Real, M: Model<T> + 'a>(
+    pub(crate) fn solve<'a, T: Real, M: Model<T> + 'a, L: JunctionPressure<T> + ?Sized>(
         &self,
+        law: &L,
         end: impl Fn(usize) -> JunctionEnd<'a, T, M>,
         scratch: &mut JunctionScratch<T>,
     ) -> Result<JunctionSolution, JunctionFailure> {
@@ -208,11 +302,12 @@ impl JunctionCoupling {
         let mut at_rounding = false;
         for iteration in 0..=self.max_iterations {
             let (mass, pressure_star) =
-                self.evaluate(&end, scratch).map_err(|f| JunctionFailure {
-                    iterations: iteration,
-                    residual,
-                    ..f
-                })?;
+                self.evaluate(law, &end, scratch)
+                    .map_err(|f| JunctionFailure {
+                        iterations: iteration,
+                        residual,
+                        ..f
+                    })?;
             let (r_mass, r_pressure) = self.residuals(scratch, mass, pressure_star);
             residual = r_mass.max(r_pressure);
             let converged = r_mass <= self.tolerance && r_pressure <= self.tolerance;
@@ -287,8 +382,9 @@ impl JunctionCoupling {
     /// The states, pressures, slopes and speeds at the current areas; returns
     /// the mass imbalance Σ s_j Q_j and the weighted mean pressure P* that
     /// makes the first-order pressure corrections balance.
-    fn evaluate<'a, T: Real, M: Model<T> + 'a>(
+    fn evaluate<'a, T: Real, M: Model<T> + 'a, L: JunctionPressure<T> + ?Sized>(
         &self,
+        law: &L,
         end: &impl Fn(usize) -> JunctionEnd<'a, T, M>,
         s: &mut JunctionScratch<T>,
     ) -> Result<(T, T), JunctionFailure> {
@@ -301,7 +397,7 @@ impl JunctionCoupling {
             let u = curve_to_area(e.model, family, &e.interior, s.areas[j], e.point);
             let (a, q) = (u[0], u[1]);
             let lambda = eigenvalue(e.model, family, a, q, e.point);
-            let (p, slope) = pressure_along_curve(e.model, e.point, &u, lambda, self.continuity);
+            let (p, slope) = pressure_along_curve(e.model, e.point, &u, lambda, law, j, e.side);
             // the incoming wave must enter: λ+ > 0 at an inlet, λ- < 0 at an outlet
             let enters = s.sign[j] * lambda < T::zero();
             if !(enters && slope > T::zero() && p.is_finite() && q.is_finite()) {

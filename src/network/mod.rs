@@ -15,7 +15,9 @@ pub mod multirate;
 pub mod semidiscretization;
 pub mod topology;
 
-pub use junction::{JunctionCoupling, JunctionSolution, PressureContinuity};
+pub use junction::{
+    EndPressure, JunctionCoupling, JunctionPressure, JunctionSolution, PressureContinuity,
+};
 pub use multirate::Multirate;
 pub use semidiscretization::NetworkSemidiscretization;
 pub use topology::{EndRole, Topology, VesselEnd};

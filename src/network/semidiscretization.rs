@@ -23,7 +23,9 @@
 use crate::Real;
 use crate::error::NumericsError;
 use crate::network::element::Element;
-use crate::network::junction::{JunctionCoupling, JunctionEnd, JunctionScratch, JunctionSolution};
+use crate::network::junction::{
+    JunctionCoupling, JunctionEnd, JunctionPressure, JunctionScratch, JunctionSolution,
+};
 use crate::network::topology::{EndRole, Topology};
 use crate::numerics::ends::{BoxedEnd, EndFlux, EndState, Side};
 use crate::numerics::flux::NumericalFlux;
@@ -38,7 +40,7 @@ use crate::physics::model::Model;
 /// Traces of vessels that a partial right-hand side does not advance
 /// ([`NetworkSemidiscretization::rhs_active`]): the end traces (inlet,
 /// outlet) of vessel `vessel` at time t.
-pub trait TraceSource<T> {
+pub(crate) trait TraceSource<T> {
     /// [u_h(0), u_h(L)] of the vessel at t.
     fn trace(&self, vessel: usize, t: T) -> [State<T>; 2];
 }
@@ -58,6 +60,8 @@ pub struct NetworkSemidiscretization<T: Real, M: Model<T>, F, S> {
     vessels: Vec<DgSemidiscretization<T, M, F, S>>,
     topology: Topology,
     coupling: JunctionCoupling,
+    /// The junctions' own pressure laws (`None`: the coupling's continuity).
+    laws: Vec<Option<std::sync::Arc<dyn JunctionPressure<T>>>>,
     /// Start of each vessel's steady block; one more entry for the end.
     steady: Vec<usize>,
     /// Start of each vessel's integrals; one more entry for the end.
@@ -112,6 +116,7 @@ where
             .collect();
         let solutions = vec![JunctionSolution::default(); topology.junctions().len()];
         let elements = topology.junctions().iter().map(|_| None).collect();
+        let laws = topology.junctions().iter().map(|_| None).collect();
         let mut s = Self {
             elements,
             steady_elements: false,
@@ -122,6 +127,7 @@ where
             vessels,
             topology,
             coupling,
+            laws,
             steady: Vec::new(),
             integrals: Vec::new(),
             scratch,
@@ -275,6 +281,17 @@ where
         self.elements[j] = Some(Element::new(port));
         self.lay_out();
         Ok(())
+    }
+
+    /// Junction `j` keeps `law`'s pressure equal at its ends instead of the
+    /// coupling's continuity (by
+    /// [`crate::solver::network::NetworkBuilder::join_with`]).
+    pub(crate) fn set_junction_pressure(
+        &mut self,
+        j: usize,
+        law: std::sync::Arc<dyn JunctionPressure<T>>,
+    ) {
+        self.laws[j] = Some(law);
     }
 
     /// The two-port element at junction `j`, if it has one.
@@ -438,7 +455,7 @@ where
     /// of the others are zero): their traces come from `u`, the others'
     /// from `source`, and the junctions with an active end are solved from
     /// both. Returns the largest wave speed of the active vessels.
-    pub fn rhs_active(
+    pub(crate) fn rhs_active(
         &mut self,
         t: T,
         u: &[T],
@@ -545,7 +562,13 @@ where
                         sol
                     })
             }
-            None => self.coupling.solve(end, &mut self.scratch[j]),
+            // the shipped continuity without a virtual call
+            None => match &self.laws[j] {
+                Some(law) => self.coupling.solve(law.as_ref(), end, &mut self.scratch[j]),
+                None => self
+                    .coupling
+                    .solve(&self.coupling.continuity, end, &mut self.scratch[j]),
+            },
         };
         solved.map_err(|f| NumericsError::Junction {
             junction: j,

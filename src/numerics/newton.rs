@@ -110,8 +110,11 @@ pub enum Factorization {
     Simplicial,
 }
 
-/// Settings of [`SteadySolver`].
+/// Settings of [`SteadySolver`] (`SteadySolver::default()
+/// .max_iterations(50)`; checked by [`SteadySolver::validate`] when a solve
+/// starts).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct SteadySolver {
     /// Stop when the residual ([`steady_residual`], 1/time) falls below
     /// this...
@@ -128,6 +131,14 @@ pub struct SteadySolver {
     pub factorization: Factorization,
 }
 
+crate::setters::setters!(impl[] SteadySolver {
+    tolerance: f64,
+    round_off_factor: f64,
+    max_iterations: usize,
+    initial_cfl: f64,
+    factorization: Factorization,
+});
+
 impl Default for SteadySolver {
     fn default() -> Self {
         Self {
@@ -142,6 +153,7 @@ impl Default for SteadySolver {
 
 /// What a Newton steady solve did.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct NewtonReport {
     /// Iterations taken.
     pub iterations: usize,

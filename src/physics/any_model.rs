@@ -15,6 +15,7 @@ use crate::Real;
 use crate::error::Error;
 use crate::numerics::law::{BalanceLaw, State};
 use crate::physics::closure::Closure;
+use crate::physics::delegate;
 use crate::physics::geometry::Geometry;
 use crate::physics::model::{ClassicalModel, ExtendedModel, Model, WallTraction};
 use crate::physics::vessel::{Vessel, VesselPoint};
@@ -129,164 +130,44 @@ impl core::str::FromStr for ModelKind {
     }
 }
 
-/// Calls the same method on whichever model is held.
-macro_rules! each {
-    ($self:ident, $m:ident => $e:expr) => {
-        match $self {
-            AnyModel::Classical($m) => $e,
-            AnyModel::Extended($m) => $e,
-            AnyModel::Custom($m) => $e,
-        }
+/// Trait methods that call the same method on whichever model is held, one
+/// signature a line: the arguments are passed on by name, and the point `p`
+/// (after the `;`, of type `&Self::Point`) last.
+macro_rules! each_method {
+    ($($(#[$attr:meta])* fn $name:ident(&self $(, $arg:ident: $ty:ty)* $(; $p:ident)?) $(-> $ret:ty)?;)*) => {
+        $(
+            $(#[$attr])*
+            fn $name(&self $(, $arg: $ty)* $(, $p: &Self::Point)?) $(-> $ret)? {
+                match self {
+                    AnyModel::Classical(m) => m.$name($($arg,)* $($p)?),
+                    AnyModel::Extended(m) => m.$name($($arg,)* $($p)?),
+                    AnyModel::Custom(m) => m.$name($($arg,)* $($p)?),
+                }
+            }
+        )*
     };
 }
 
 impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T> for AnyModel<T, G, W, C> {
     type Point = VesselPoint<T, W::Point>;
 
-    fn point(&self, z: T) -> Self::Point {
-        each!(self, m => m.point(z))
+    each_method! {
+        fn point(&self, z: T) -> Self::Point;
+        fn point_from_left(&self, z: T) -> Self::Point;
+        #[inline] fn source(&self, u: &State<T>, du: &State<T>; p) -> State<T>;
+        fn source_jacobian(&self, u: &State<T>, du: &State<T>; p) -> (Matrix2<T>, Matrix2<T>);
+        #[inline] fn flux_and_source(&self, u: &State<T>, du: &State<T>; p) -> (State<T>, State<T>);
+        #[inline(always)] fn flux_and_source_batch(&self, u: &[State<T>], du: &[State<T>], p: &[Self::Point], flux: &mut [State<T>], source: &mut [State<T>]);
+        #[inline(always)] fn first_inadmissible(&self, u: &[State<T>], p: &[Self::Point]) -> Option<usize>;
+        /// The held model's batch: one choice of model for all points.
+        #[inline(always)] fn equilibrium_flux_and_source_batch(&self, u: &[State<T>], du: &[State<T>], p: &[Self::Point], flux: &mut [State<T>], source: &mut [State<T>]);
     }
-    fn point_from_left(&self, z: T) -> Self::Point {
-        each!(self, m => m.point_from_left(z))
-    }
-    fn breakpoints(&self) -> Vec<T> {
-        each!(self, m => m.breakpoints())
-    }
-    fn length(&self) -> T {
-        each!(self, m => m.length())
-    }
-    #[inline]
-    fn flux(&self, u: &State<T>, p: &Self::Point) -> State<T> {
-        each!(self, m => m.flux(u, p))
-    }
-    fn flux_jacobian(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
-        each!(self, m => m.flux_jacobian(u, p))
-    }
-    #[inline]
-    fn source(&self, u: &State<T>, du: &State<T>, p: &Self::Point) -> State<T> {
-        each!(self, m => m.source(u, du, p))
-    }
-    fn source_uses_gradient(&self) -> bool {
-        each!(self, m => m.source_uses_gradient())
-    }
-    #[inline]
-    fn source_gradient_matrix(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
-        each!(self, m => m.source_gradient_matrix(u, p))
-    }
-    fn source_jacobian(
-        &self,
-        u: &State<T>,
-        du: &State<T>,
-        p: &Self::Point,
-    ) -> (Matrix2<T>, Matrix2<T>) {
-        each!(self, m => m.source_jacobian(u, du, p))
-    }
-    #[inline]
-    fn eigenvalues(&self, u: &State<T>, p: &Self::Point) -> [T; 2] {
-        each!(self, m => m.eigenvalues(u, p))
-    }
-    #[inline]
-    fn flux_and_source(
-        &self,
-        u: &State<T>,
-        du: &State<T>,
-        p: &Self::Point,
-    ) -> (State<T>, State<T>) {
-        each!(self, m => m.flux_and_source(u, du, p))
-    }
-    #[inline(always)]
-    fn flux_and_source_batch(
-        &self,
-        u: &[State<T>],
-        du: &[State<T>],
-        p: &[Self::Point],
-        flux: &mut [State<T>],
-        source: &mut [State<T>],
-    ) {
-        each!(self, m => m.flux_and_source_batch(u, du, p, flux, source))
-    }
-    #[inline(always)]
-    fn first_inadmissible(&self, u: &[State<T>], p: &[Self::Point]) -> Option<usize> {
-        each!(self, m => m.first_inadmissible(u, p))
-    }
-    #[inline]
-    fn flux_and_eigenvalues(&self, u: &State<T>, p: &Self::Point) -> (State<T>, [T; 2]) {
-        each!(self, m => m.flux_and_eigenvalues(u, p))
-    }
-    fn right_eigenvectors(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
-        each!(self, m => m.right_eigenvectors(u, p))
-    }
-    fn left_eigenvectors(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
-        each!(self, m => m.left_eigenvectors(u, p))
-    }
-    #[inline]
-    fn equilibrium(&self, theta: T, flow: T, p: &Self::Point) -> Option<(State<T>, State<T>)> {
-        each!(self, m => m.equilibrium(theta, flow, p))
-    }
-    fn equilibrium_parameter(&self, u: &State<T>, p: &Self::Point) -> Option<T> {
-        each!(self, m => m.equilibrium_parameter(u, p))
-    }
-    fn has_moving_equilibria(&self) -> bool {
-        each!(self, m => m.has_moving_equilibria())
-    }
-    #[inline]
-    fn equilibrium_flux_and_source(
-        &self,
-        u: &State<T>,
-        du: &State<T>,
-        p: &Self::Point,
-    ) -> (State<T>, State<T>) {
-        each!(self, m => m.equilibrium_flux_and_source(u, du, p))
-    }
-    /// The held model's batch: one choice of model for all points.
-    #[inline(always)]
-    fn equilibrium_flux_and_source_batch(
-        &self,
-        u: &[State<T>],
-        du: &[State<T>],
-        p: &[Self::Point],
-        flux: &mut [State<T>],
-        source: &mut [State<T>],
-    ) {
-        each!(self, m => m.equilibrium_flux_and_source_batch(u, du, p, flux, source))
-    }
-    fn is_admissible(&self, u: &State<T>, p: &Self::Point) -> bool {
-        each!(self, m => m.is_admissible(u, p))
-    }
+    delegate::law_methods!(each_method);
 }
 
 impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> Model<T> for AnyModel<T, G, W, C> {
-    fn name(&self) -> &str {
-        each!(self, m => m.name())
-    }
-    fn pressure(&self, u: &State<T>, p: &Self::Point) -> T {
-        each!(self, m => m.pressure(u, p))
-    }
-    fn pressure_gradient(&self, u: &State<T>, p: &Self::Point) -> [T; 2] {
-        each!(self, m => m.pressure_gradient(u, p))
-    }
-    fn reference_area(&self, p: &Self::Point) -> T {
-        each!(self, m => m.reference_area(p))
-    }
-    fn reference_radius(&self, p: &Self::Point) -> T {
-        each!(self, m => m.reference_radius(p))
-    }
-    fn reference_radius_derivative(&self, p: &Self::Point) -> T {
-        each!(self, m => m.reference_radius_derivative(p))
-    }
-    fn density(&self) -> T {
-        each!(self, m => m.density())
-    }
-    fn integral_curve(
-        &self,
-        family: usize,
-        start: &State<T>,
-        a: T,
-        p: &Self::Point,
-    ) -> Option<State<T>> {
-        each!(self, m => m.integral_curve(family, start, a, p))
-    }
-    fn wall_friction(&self, u: &State<T>, p: &Self::Point) -> Option<(T, [T; 2])> {
-        each!(self, m => m.wall_friction(u, p))
+    delegate::model_methods!(each_method);
+    each_method! {
+        fn wall_friction(&self, u: &State<T>; p) -> Option<(T, [T; 2])>;
     }
 }

@@ -436,6 +436,23 @@ fn moving_area<T: Real, W: WallLaw<T>>(
 
 macro_rules! impl_model_common {
     () => {
+        #[inline]
+        fn flux(&self, u: &State<T>, p: &Self::Point) -> State<T> {
+            let a = self.momentum_coefficient(p);
+            common::flux(&self.vessel.wall, self.inv_density, a, u, &p.wall)
+        }
+
+        fn flux_jacobian(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
+            let a = self.momentum_coefficient(p);
+            common::jacobian(&self.vessel.wall, self.inv_density, a, u, &p.wall)
+        }
+
+        #[inline]
+        fn eigenvalues(&self, u: &State<T>, p: &Self::Point) -> [T; 2] {
+            let a = self.momentum_coefficient(p);
+            common::eigenvalues(&self.vessel.wall, self.inv_density, a, u, &p.wall)
+        }
+
         /// The inviscid steady flows of the classical model with the
         /// closure's α: Q = q and p1(A, z) + ρ α q²/(2 A²) = θ (the total
         /// pressure) on the subcritical branch (α U² < c²). With q = 0
@@ -529,35 +546,60 @@ macro_rules! impl_model_common {
     };
 }
 
+/// The wall's and the friction's part of the momentum source (the whole
+/// source of the classical model), shared by both models.
+macro_rules! impl_wall_source {
+    ($model:ident) => {
+        impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> $model<T, G, W, C> {
+            #[inline(always)]
+            fn wall_source(&self, area: T, vel: T, p: &VesselPoint<T, W::Point>) -> T {
+                let (wall, rho_inv) = (&self.vessel.wall, self.inv_density);
+                common::source(wall, rho_inv, self.friction, area, vel, &p.wall)
+            }
+
+            #[inline(always)]
+            fn wall_source_derivatives(
+                &self,
+                area: T,
+                q: T,
+                p: &VesselPoint<T, W::Point>,
+            ) -> (T, T) {
+                let (wall, rho_inv) = (&self.vessel.wall, self.inv_density);
+                common::source_derivatives(wall, rho_inv, self.friction, area, q, &p.wall)
+            }
+        }
+    };
+}
+
+impl_wall_source!(ClassicalModel);
+impl_wall_source!(ExtendedModel);
+
+impl<T: Real, G, W: WallLaw<T>, C> ClassicalModel<T, G, W, C> {
+    /// The momentum-flux coefficient α of the flux and the wave speeds.
+    #[inline(always)]
+    fn momentum_coefficient(&self, _p: &VesselPoint<T, W::Point>) -> T {
+        self.alpha
+    }
+}
+
+impl<T: Real, G, W: WallLaw<T>, C> ExtendedModel<T, G, W, C> {
+    /// α + α_c(z): the flux's and the wave speeds' coefficient.
+    #[inline(always)]
+    fn momentum_coefficient(&self, p: &VesselPoint<T, W::Point>) -> T {
+        self.alpha + p.alpha_correction
+    }
+}
+
 impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T>
     for ClassicalModel<T, G, W, C>
 {
     impl_model_common!();
 
     #[inline]
-    fn flux(&self, u: &State<T>, p: &Self::Point) -> State<T> {
-        common::flux(&self.vessel.wall, self.inv_density, self.alpha, u, &p.wall)
-    }
-
-    fn flux_jacobian(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
-        common::jacobian(&self.vessel.wall, self.inv_density, self.alpha, u, &p.wall)
-    }
-
-    #[inline]
     fn source(&self, u: &State<T>, _du: &State<T>, p: &Self::Point) -> State<T> {
         let (area, q) = (u[0], u[1]);
         let vel = q / area;
-        State::new(
-            T::zero(),
-            common::source(
-                &self.vessel.wall,
-                self.inv_density,
-                self.friction,
-                area,
-                vel,
-                &p.wall,
-            ),
-        )
+        State::new(T::zero(), self.wall_source(area, vel, p))
     }
 
     fn source_jacobian(
@@ -567,23 +609,11 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T>
         p: &Self::Point,
     ) -> (Matrix2<T>, Matrix2<T>) {
         let (area, q) = (u[0], u[1]);
-        let (ds_da, ds_dq) = common::source_derivatives(
-            &self.vessel.wall,
-            self.inv_density,
-            self.friction,
-            area,
-            q,
-            &p.wall,
-        );
+        let (ds_da, ds_dq) = self.wall_source_derivatives(area, q, p);
         (
             Matrix2::new(T::zero(), T::zero(), ds_da, ds_dq),
             Matrix2::zeros(),
         )
-    }
-
-    #[inline]
-    fn eigenvalues(&self, u: &State<T>, p: &Self::Point) -> [T; 2] {
-        common::eigenvalues(&self.vessel.wall, self.inv_density, self.alpha, u, &p.wall)
     }
 }
 
@@ -591,17 +621,6 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T>
     for ExtendedModel<T, G, W, C>
 {
     impl_model_common!();
-
-    #[inline]
-    fn flux(&self, u: &State<T>, p: &Self::Point) -> State<T> {
-        let a = self.alpha + p.alpha_correction;
-        common::flux(&self.vessel.wall, self.inv_density, a, u, &p.wall)
-    }
-
-    fn flux_jacobian(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
-        let a = self.alpha + p.alpha_correction;
-        common::jacobian(&self.vessel.wall, self.inv_density, a, u, &p.wall)
-    }
 
     #[inline]
     fn source(&self, u: &State<T>, du: &State<T>, p: &Self::Point) -> State<T> {
@@ -613,14 +632,7 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T>
         // exactly zero) both models produce identical numbers.
         State::new(
             T::zero(),
-            common::source(
-                &self.vessel.wall,
-                self.inv_density,
-                self.friction,
-                area,
-                vel,
-                &p.wall,
-            ) + p.alpha_correction_derivative * q * vel
+            self.wall_source(area, vel, p) + p.alpha_correction_derivative * q * vel
                 - viscous_pressure,
         )
     }
@@ -634,14 +646,7 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T>
         let (area, q) = (u[0], u[1]);
         let vel = q / area;
         let k = self.shear_viscosity;
-        let (mut ds_da, mut ds_dq) = common::source_derivatives(
-            &self.vessel.wall,
-            self.inv_density,
-            self.friction,
-            area,
-            q,
-            &p.wall,
-        );
+        let (mut ds_da, mut ds_dq) = self.wall_source_derivatives(area, q, p);
         // (Q^2/A) dα_c/dz
         ds_da -= p.alpha_correction_derivative * vel * vel;
         ds_dq += T::of(2.0) * p.alpha_correction_derivative * vel;
@@ -665,20 +670,24 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T>
     }
 
     #[inline]
-    fn eigenvalues(&self, u: &State<T>, p: &Self::Point) -> [T; 2] {
-        let a = self.alpha + p.alpha_correction;
-        common::eigenvalues(&self.vessel.wall, self.inv_density, a, u, &p.wall)
-    }
-
-    #[inline]
     fn flux_and_eigenvalues(&self, u: &State<T>, p: &Self::Point) -> (State<T>, [T; 2]) {
-        let a = self.alpha + p.alpha_correction;
+        let a = self.momentum_coefficient(p);
         common::flux_and_eigenvalues(&self.vessel.wall, self.inv_density, a, u, &p.wall)
     }
 }
 
 macro_rules! impl_model_physics {
     () => {
+        fn integral_curve(
+            &self,
+            family: usize,
+            start: &State<T>,
+            a: T,
+            p: &Self::Point,
+        ) -> Option<State<T>> {
+            let (wall, alpha) = (&self.vessel.wall, self.momentum_coefficient(p));
+            common::integral_curve(wall, self.inv_density, alpha, family, start, a, &p.wall)
+        }
         fn reference_area(&self, p: &Self::Point) -> T {
             self.vessel.wall.reference_area(&p.wall)
         }
@@ -714,23 +723,6 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> Model<T>
             T::zero(),
         ]
     }
-    fn integral_curve(
-        &self,
-        family: usize,
-        start: &State<T>,
-        a: T,
-        p: &Self::Point,
-    ) -> Option<State<T>> {
-        common::integral_curve(
-            &self.vessel.wall,
-            self.inv_density,
-            self.alpha,
-            family,
-            start,
-            a,
-            &p.wall,
-        )
-    }
     impl_model_physics!();
 }
 
@@ -753,24 +745,6 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> Model<T> for Extende
             self.vessel.wall.pressure_derivative(u[0], &p.wall) - k * u[1] / (u[0] * u[0]),
             k / u[0],
         ]
-    }
-    fn integral_curve(
-        &self,
-        family: usize,
-        start: &State<T>,
-        a: T,
-        p: &Self::Point,
-    ) -> Option<State<T>> {
-        let alpha = self.alpha + p.alpha_correction;
-        common::integral_curve(
-            &self.vessel.wall,
-            self.inv_density,
-            alpha,
-            family,
-            start,
-            a,
-            &p.wall,
-        )
     }
     impl_model_physics!();
 }

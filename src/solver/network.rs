@@ -10,9 +10,11 @@
 //! [`AnyModel`](crate::physics::any_model::AnyModel)), tube laws and
 //! closures of different parameters, meshes and degrees.
 
+use std::sync::Arc;
+
 use crate::Real;
 use crate::error::{Error, ParameterError, check};
-use crate::network::junction::{JunctionCoupling, JunctionSolution};
+use crate::network::junction::{JunctionCoupling, JunctionPressure, JunctionSolution};
 use crate::network::multirate::Multirate;
 use crate::network::semidiscretization::NetworkSemidiscretization;
 use crate::network::topology::{EndRole, Topology, VesselEnd};
@@ -102,6 +104,8 @@ pub struct NetworkBuilder<T: Real, M, F = LocalLaxFriedrichs, S = Pointwise> {
     junctions: Vec<Vec<VesselEnd>>,
     /// Two-port elements, by junction.
     elements: Vec<(usize, Box<dyn TwoPort<T>>)>,
+    /// Junctions' own pressure laws, by junction.
+    laws: Vec<(usize, Arc<dyn JunctionPressure<T>>)>,
     coupling: JunctionCoupling,
     time_step: TimeStep<T>,
     tableau: ShuOsherTableau<T>,
@@ -126,6 +130,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
             vessels: Vec::new(),
             junctions: Vec::new(),
             elements: Vec::new(),
+            laws: Vec::new(),
             coupling: JunctionCoupling::default(),
             time_step: TimeStep::Cfl(T::of(DEFAULT_CFL)),
             tableau: SspRk3.into(),
@@ -153,6 +158,52 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
     /// Joins vessel ends at a junction (two or more ends).
     pub fn join(&mut self, ends: impl IntoIterator<Item = VesselEnd>) -> &mut Self {
         self.junctions.push(ends.into_iter().collect());
+        self
+    }
+
+    /// Joins vessel ends at a junction that keeps `law`'s junction pressure
+    /// equal at its ends (instead of the [`JunctionCoupling`]'s continuity):
+    /// a junction with losses, say. Mass is conserved as at every junction.
+    ///
+    /// ```
+    /// use bloodflow1d::prelude::*;
+    /// use bloodflow1d::network::{EndPressure, JunctionPressure, PressureContinuity};
+    /// use bloodflow1d::solver::network::NetworkBuilder;
+    /// /// Total pressure, less K ρ U²/2 on the end the flow leaves by.
+    /// struct Lossy(f64);
+    /// impl JunctionPressure<f64> for Lossy {
+    ///     fn name(&self) -> &str { "lossy" }
+    ///     fn pressure(&self, end: &EndPressure<f64>) -> (f64, f64) {
+    ///         let (p, slope) = PressureContinuity::Total.pressure(end);
+    ///         if end.side != Side::Left { return (p, slope); }
+    ///         let (dynamic, d_dynamic) = end.dynamic_pressure();
+    ///         (p + self.0 * dynamic, slope + self.0 * d_dynamic)
+    ///     }
+    /// }
+    /// let tube = || -> Result<_, Error> {
+    ///     let wall = SqrtAreaWall::thin_shell(4e-4, 4e5, 0.5, 2e-3, 0.0)?;
+    ///     Ok(ClassicalModel::new(Vessel::new(Uniform::new(0.05, 2e-3)?, wall,
+    ///         PowerLawProfile::poiseuille(), Fluid::with_dynamic_viscosity(1060.0, 4e-3)?)?))
+    /// };
+    /// let mut net = NetworkBuilder::new();
+    /// let a = net.add_vessel("a", SolverBuilder::new(tube()?).elements(4)
+    ///     .inlet(BoundaryCondition::flow(1e-6)));
+    /// let b = net.add_vessel("b", SolverBuilder::new(tube()?).elements(4)
+    ///     .outlet(BoundaryCondition::pressure(0.0)));
+    /// net.join_with([a.outlet(), b.inlet()], Lossy(0.5));
+    /// let mut solver = net.build()?;
+    /// SteadySolver::default().solve(&mut solver)?;
+    /// let jump = solver.evaluate(a.0, 0.05)?.pressure - solver.evaluate(b.0, 0.0)?.pressure;
+    /// assert!(jump > 0.0);
+    /// # Ok::<(), bloodflow1d::Error>(())
+    /// ```
+    pub fn join_with(
+        &mut self,
+        ends: impl IntoIterator<Item = VesselEnd>,
+        law: impl JunctionPressure<T> + 'static,
+    ) -> &mut Self {
+        self.junctions.push(ends.into_iter().collect());
+        self.laws.push((self.junctions.len() - 1, Arc::new(law)));
         self
     }
 
@@ -297,6 +348,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
             }
             let (system, state) = b.build_vessel().map_err(|e| Error::InVessel {
                 vessel: name.clone(),
+                index: Some(i),
                 source: Box::new(e),
             })?;
             systems.push(system);
@@ -306,6 +358,9 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
         let mut system = NetworkSemidiscretization::new(systems, topology, self.coupling);
         for (j, port) in self.elements {
             system.set_element(j, port)?;
+        }
+        for (j, law) in self.laws {
+            system.set_junction_pressure(j, law);
         }
         if multirate.is_some() && system.has_inertial_elements() {
             return Err(Error::Configuration(

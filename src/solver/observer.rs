@@ -9,6 +9,7 @@ use crate::solver::probe::TimeSeries;
 
 /// Why a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum StopReason {
     /// It reached what it was asked for (the end time, the step count, the
     /// steady or the periodic tolerance).
@@ -17,8 +18,19 @@ pub enum StopReason {
     Observer,
 }
 
+impl StopReason {
+    /// `"reached"` or `"observer"` (the name the Python bindings report).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Reached => "reached",
+            Self::Observer => "observer",
+        }
+    }
+}
+
 /// What an observer sees after each step.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct Progress<'a, T> {
     /// Time.
     pub t: T,

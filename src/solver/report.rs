@@ -8,6 +8,7 @@ use crate::solver::observer::StopReason;
 /// The report of every run segment (to a time, for a number of steps, to a
 /// steady or to a periodic state).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct RunReport<T> {
     /// Time reached.
     pub t: T,
@@ -49,14 +50,18 @@ impl<T> RunReport<T> {
     }
 }
 
-/// When to stop a steady-state run.
+/// When to stop a steady-state run (`SteadyCriterion::default()
+/// .tolerance(1e-6).max_time(20.0)`).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct SteadyCriterion<T> {
     /// Stop when the residual (relative change per unit time) falls below this.
     pub tolerance: T,
     /// Give up (with [`Error::SteadyStateNotReached`](crate::Error::SteadyStateNotReached)) at this time.
     pub max_time: T,
 }
+
+crate::setters::setters!(impl[T: Real] SteadyCriterion<T> { tolerance: T, max_time: T });
 
 impl<T: Real> Default for SteadyCriterion<T> {
     /// Tolerance 1e-8 per unit time, at most 100 time units.
@@ -122,8 +127,10 @@ impl std::str::FromStr for PeriodicMeasure {
     }
 }
 
-/// When a run of cardiac cycles has reached its periodic state.
+/// When a run of cardiac cycles has reached its periodic state
+/// (`PeriodicCriterion::default().tolerance(1.0).max_cycles(50)`).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct PeriodicCriterion<T> {
     /// The cycle length; `None` takes the period of the inlet's waveform.
     pub period: Option<T>,
@@ -145,6 +152,14 @@ pub struct PeriodicCriterion<T> {
 
 /// 1 mmHg in Pa.
 pub const MMHG_PA: f64 = 133.322;
+
+crate::setters::setters!(impl[T: Real] PeriodicCriterion<T> {
+    period: Option<T>,
+    tolerance: T,
+    measure: PeriodicMeasure,
+    max_cycles: usize,
+    samples_per_cycle: usize,
+});
 
 impl<T: Real> Default for PeriodicCriterion<T> {
     /// The inlet's period, an estimated distance from the periodic state of

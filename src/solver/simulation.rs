@@ -242,21 +242,18 @@ where
     fn vessel_error(&self, i: usize, e: Error, names: &[String]) -> Error {
         Error::InVessel {
             vessel: names[i].clone(),
+            index: Some(i),
             source: Box::new(e),
         }
     }
 
     fn named_error(&self, e: Error, names: &[String]) -> Error {
         match e {
-            Error::InVessel { vessel, source } => {
-                let i = vessel
-                    .strip_prefix('#')
-                    .and_then(|k| k.parse::<usize>().ok());
-                match i {
-                    Some(i) if i < names.len() => self.vessel_error(i, *source, names),
-                    _ => Error::InVessel { vessel, source },
-                }
-            }
+            Error::InVessel {
+                index: Some(i),
+                source,
+                ..
+            } if i < names.len() => self.vessel_error(i, *source, names),
             Error::JunctionNotConverged {
                 junction,
                 t,

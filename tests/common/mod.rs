@@ -3,3 +3,4 @@
 pub mod cases;
 pub mod jacobian;
 pub mod mms;
+pub mod solvers;

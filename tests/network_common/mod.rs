@@ -72,3 +72,14 @@ pub fn sv_vessel(length: f64, area: f64) -> Classical {
         .unwrap(),
     )
 }
+
+/// svOneDSolver's bifurcation parent (seg0: L 8.6, area 2.3235) on
+/// `elements` elements.
+pub fn sv_parent(elements: usize) -> SolverBuilder<f64, Classical> {
+    SolverBuilder::new(sv_vessel(8.6, 2.32352192659501)).elements(elements)
+}
+
+/// One of its daughters (seg1, seg2: L 8.5, area 1.131).
+pub fn sv_daughter(elements: usize) -> SolverBuilder<f64, Classical> {
+    SolverBuilder::new(sv_vessel(8.5, 1.13097335529233)).elements(elements)
+}

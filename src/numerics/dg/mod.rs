@@ -309,7 +309,7 @@ impl<T: Real, L: BalanceLaw<T>, F: NumericalFlux<T, L>, S: SourceDiscretization<
     }
 
     /// The index of coefficient j of component v in element e.
-    pub fn coefficient_index(&self, e: usize, j: usize, v: usize) -> usize {
+    pub(crate) fn coefficient_index(&self, e: usize, j: usize, v: usize) -> usize {
         (e * self.element.modes() + j) * 2 + v
     }
 }

@@ -125,6 +125,10 @@ impl<T: Real> PressureLoss<T> for AnyLoss<T> {
         }
     }
 
+    fn acts(&self) -> bool {
+        !matches!(self, Self::None)
+    }
+
     fn may_replace_wall_friction(&self) -> bool {
         match self {
             Self::Segment(l) => l.may_replace_wall_friction(),

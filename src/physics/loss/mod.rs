@@ -111,4 +111,10 @@ pub trait PressureLoss<T: Real> {
     fn may_replace_wall_friction(&self) -> bool {
         false
     }
+
+    /// Whether the loss can act anywhere (`false` for no loss: a
+    /// [`WithLoss`] then leaves the model's batches alone).
+    fn acts(&self) -> bool {
+        true
+    }
 }

@@ -6,6 +6,7 @@ use super::{LossSite, LossVessel, PressureLoss};
 use crate::Real;
 use crate::error::Error;
 use crate::numerics::law::{BalanceLaw, State};
+use crate::physics::delegate;
 use crate::physics::model::Model;
 
 /// A [`Model`] whose momentum equation carries the sink of a
@@ -150,6 +151,20 @@ impl<M, L> WithLoss<M, L> {
     }
 }
 
+/// Trait methods that are the model's own, one signature a line: the
+/// arguments are passed on by name, the point `p` (after the `;`) as the
+/// model's part of it.
+macro_rules! via_model {
+    ($($(#[$attr:meta])* fn $name:ident(&self $(, $arg:ident: $ty:ty)* $(; $p:ident)?) $(-> $ret:ty)?;)*) => {
+        $(
+            $(#[$attr])*
+            fn $name(&self $(, $arg: $ty)* $(, $p: &Self::Point)?) $(-> $ret)? {
+                self.model.$name($($arg,)* $(&$p.model)?)
+            }
+        )*
+    };
+}
+
 impl<T: Real, M: Model<T>, L: PressureLoss<T>> BalanceLaw<T> for WithLoss<M, L> {
     type Point = LossyPoint<M::Point, L::Point>;
 
@@ -163,30 +178,12 @@ impl<T: Real, M: Model<T>, L: PressureLoss<T>> BalanceLaw<T> for WithLoss<M, L> 
         let loss = self.loss.point(&site_of(&self.model, z, &model));
         LossyPoint { model, loss }
     }
-    fn breakpoints(&self) -> Vec<T> {
-        self.model.breakpoints()
-    }
-    fn length(&self) -> T {
-        self.model.length()
-    }
-    #[inline]
-    fn flux(&self, u: &State<T>, p: &Self::Point) -> State<T> {
-        self.model.flux(u, &p.model)
-    }
-    fn flux_jacobian(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
-        self.model.flux_jacobian(u, &p.model)
-    }
+    delegate::law_methods!(via_model);
     #[inline]
     fn source(&self, u: &State<T>, du: &State<T>, p: &Self::Point) -> State<T> {
         let mut s = self.model.source(u, du, &p.model);
         s[1] += self.extra(u, p);
         s
-    }
-    fn source_uses_gradient(&self) -> bool {
-        self.model.source_uses_gradient()
-    }
-    fn source_gradient_matrix(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
-        self.model.source_gradient_matrix(u, &p.model)
     }
     fn source_jacobian(
         &self,
@@ -204,10 +201,6 @@ impl<T: Real, M: Model<T>, L: PressureLoss<T>> BalanceLaw<T> for WithLoss<M, L> 
             ju[(1, 1)] -= fq;
         }
         (ju, jg)
-    }
-    #[inline]
-    fn eigenvalues(&self, u: &State<T>, p: &Self::Point) -> [T; 2] {
-        self.model.eigenvalues(u, &p.model)
     }
     #[inline]
     fn flux_and_source(
@@ -237,6 +230,14 @@ impl<T: Real, M: Model<T>, L: PressureLoss<T>> BalanceLaw<T> for WithLoss<M, L> 
         if n == 0 {
             return;
         }
+        if !self.loss.acts() {
+            // no loss: the model's own values point by point, without the
+            // copies of its points
+            for i in 0..n {
+                (flux[i], source[i]) = self.model.flux_and_source(&u[i], &du[i], &p[i].model);
+            }
+            return;
+        }
         let mut inner = [p[0].model; CHUNK];
         let mut start = 0;
         while start < n {
@@ -258,74 +259,10 @@ impl<T: Real, M: Model<T>, L: PressureLoss<T>> BalanceLaw<T> for WithLoss<M, L> 
             s[1] += self.extra(u, p);
         }
     }
-    #[inline]
-    fn flux_and_eigenvalues(&self, u: &State<T>, p: &Self::Point) -> (State<T>, [T; 2]) {
-        self.model.flux_and_eigenvalues(u, &p.model)
-    }
-    fn right_eigenvectors(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
-        self.model.right_eigenvectors(u, &p.model)
-    }
-    fn left_eigenvectors(&self, u: &State<T>, p: &Self::Point) -> Matrix2<T> {
-        self.model.left_eigenvectors(u, &p.model)
-    }
-    fn is_admissible(&self, u: &State<T>, p: &Self::Point) -> bool {
-        self.model.is_admissible(u, &p.model)
-    }
-    /// The model's family: a loss vanishes at Q = 0, so the model's states
-    /// at rest stay steady with it; its moving members balance the model's
-    /// part without the loss.
-    #[inline]
-    fn equilibrium(&self, theta: T, flow: T, p: &Self::Point) -> Option<(State<T>, State<T>)> {
-        self.model.equilibrium(theta, flow, &p.model)
-    }
-    fn equilibrium_parameter(&self, u: &State<T>, p: &Self::Point) -> Option<T> {
-        self.model.equilibrium_parameter(u, &p.model)
-    }
-    fn has_moving_equilibria(&self) -> bool {
-        self.model.has_moving_equilibria()
-    }
-    #[inline]
-    fn equilibrium_flux_and_source(
-        &self,
-        u: &State<T>,
-        du: &State<T>,
-        p: &Self::Point,
-    ) -> (State<T>, State<T>) {
-        self.model.equilibrium_flux_and_source(u, du, &p.model)
-    }
 }
 
 impl<T: Real, M: Model<T>, L: PressureLoss<T>> Model<T> for WithLoss<M, L> {
-    fn name(&self) -> &str {
-        self.model.name()
-    }
-    fn pressure(&self, u: &State<T>, p: &Self::Point) -> T {
-        self.model.pressure(u, &p.model)
-    }
-    fn pressure_gradient(&self, u: &State<T>, p: &Self::Point) -> [T; 2] {
-        self.model.pressure_gradient(u, &p.model)
-    }
-    fn reference_area(&self, p: &Self::Point) -> T {
-        self.model.reference_area(&p.model)
-    }
-    fn reference_radius(&self, p: &Self::Point) -> T {
-        self.model.reference_radius(&p.model)
-    }
-    fn reference_radius_derivative(&self, p: &Self::Point) -> T {
-        self.model.reference_radius_derivative(&p.model)
-    }
-    fn density(&self) -> T {
-        self.model.density()
-    }
-    fn integral_curve(
-        &self,
-        family: usize,
-        start: &State<T>,
-        a: T,
-        p: &Self::Point,
-    ) -> Option<State<T>> {
-        self.model.integral_curve(family, start, a, &p.model)
-    }
+    delegate::model_methods!(via_model);
     fn wall_friction(&self, u: &State<T>, p: &Self::Point) -> Option<(T, [T; 2])> {
         if self.loss.replaces_wall_friction(&p.loss) {
             Some((T::zero(), [T::zero(); 2]))

@@ -1,0 +1,221 @@
+//! One model type for vessels that differ in physics: [`VesselModel`]
+//! holds the classical or the extended model (or a user model) with any
+//! geometry and, optionally, a stenosis pressure loss, so that the vessels
+//! of one network (or the cases of one sweep) each choose their own physics
+//! and still share one solver type.
+//!
+//! May import: the scalar, [`crate::error`] and the physics.
+
+use std::sync::Arc;
+
+use crate::Real;
+use crate::error::Error;
+use crate::physics::any_model::{AnyModel, ModelKind};
+use crate::physics::closure::{Closure, PowerLawProfile};
+use crate::physics::geometry::Geometry;
+use crate::physics::loss::{AnyLoss, ExpansionLoss, SegmentLoss, WithLoss};
+use crate::physics::model::{ClassicalModel, ExtendedModel};
+use crate::physics::vessel::Vessel;
+use crate::physics::wall::{SqrtAreaWall, WallLaw};
+
+/// A geometry chosen at run time (any [`Geometry`] behind a shared
+/// pointer).
+pub type SharedGeometry<T> = Arc<dyn Geometry<T> + Send + Sync>;
+
+/// The model of one vessel whose physics is chosen per vessel: classical
+/// or extended ([`AnyModel`]), any geometry ([`SharedGeometry`]), with or
+/// without a stenosis loss ([`AnyLoss`]). The wall law and the closure
+/// are type parameters (by default the square-root law and the power-law
+/// profile).
+///
+/// Build one with [`VesselModel::classical`], [`VesselModel::extended`] or
+/// [`VesselModel::of_kind`], and add a loss with
+/// [`VesselModel::with_loss`]. Against the concrete model types it costs
+/// one branch on the model and one on the loss per quadrature point
+/// (measured in docs/performance.md; `perf_report` prints the ratio).
+///
+/// A network of classical vessels with one extended, stenotic vessel that
+/// carries the separation loss (cgs units, the paper's 50 % stenosis):
+///
+/// ```
+/// use bloodflow1d::prelude::*;
+/// use bloodflow1d::physics::loss::ExpansionLoss;
+/// use bloodflow1d::solver::network::NetworkBuilder;
+/// let fluid = Fluid::new(1.055, 0.04)?;
+/// let wall = SqrtAreaWall::thin_shell(0.06, 5.02e6, 0.5, 0.18, 0.0)?;
+/// let profile = PowerLawProfile::from_gamma(9.0)?;
+/// let straight = || -> Result<_, Error> {
+///     Ok(VesselModel::classical(Vessel::new(Uniform::new(5.0, 0.18)?, wall, profile, fluid)?))
+/// };
+/// let narrowed = Vessel::new(PaperStenosis::new(6.0, 0.18, 0.5)?, wall, profile, fluid)?;
+/// let loss = ExpansionLoss::of_closure(&narrowed.closure);
+/// let stenotic = VesselModel::extended(narrowed).with_loss(loss)?;
+///
+/// let mut net = NetworkBuilder::new();
+/// let a = net.add_vessel("proximal", SolverBuilder::new(straight()?)
+///     .elements(10).inlet(BoundaryCondition::flow(2.0)));
+/// let s = net.add_vessel("stenosis", SolverBuilder::new(stenotic).elements(60).degree(2));
+/// let b = net.add_vessel("distal", SolverBuilder::new(straight()?)
+///     .elements(10).outlet(BoundaryCondition::pressure(0.0)));
+/// net.join([a.outlet(), s.inlet()]);
+/// net.join([s.outlet(), b.inlet()]);
+/// let mut solver = net.build()?;
+/// SteadySolver::default().solve(&mut solver)?;
+/// assert_eq!(solver.model(s.0)?.name(), "extended");
+/// assert_eq!(solver.model(a.0)?.name(), "classical");
+/// let drop = |v: usize, l: f64| -> Result<f64, Error> {
+///     Ok(solver.evaluate(v, 0.0)?.pressure - solver.evaluate(v, l)?.pressure)
+/// };
+/// // the flow passes; the distal tube loses what the profile's friction
+/// // K_R = 2 π ν (γ + 2) takes from a rigid tube, ρ K_R Q L / A0², to 1 %
+/// assert!((solver.evaluate(b.0, 5.0)?.flow - 2.0).abs() < 1e-9);
+/// let a0 = std::f64::consts::PI * 0.18 * 0.18;
+/// let poiseuille = 1.055 * 22.0 * std::f64::consts::PI * 0.04 * 2.0 * 5.0 / (a0 * a0);
+/// assert!((drop(b.0, 5.0)? / poiseuille - 1.0).abs() < 0.01);
+/// // and the stenosis takes more than the two straight tubes together
+/// assert!(drop(s.0, 6.0)? > drop(a.0, 5.0)? + drop(b.0, 5.0)?);
+/// # Ok::<(), bloodflow1d::Error>(())
+/// ```
+pub type VesselModel<T = f64, W = SqrtAreaWall<T>, C = PowerLawProfile<T>> =
+    WithLoss<AnyModel<T, SharedGeometry<T>, W, C>, AnyLoss<T>>;
+
+impl<T: Real, W: WallLaw<T>, C: Closure<T>>
+    WithLoss<AnyModel<T, SharedGeometry<T>, W, C>, AnyLoss<T>>
+{
+    /// The model of `kind` on `vessel`, without a loss.
+    pub fn of_kind<G: Geometry<T> + Send + Sync + 'static>(
+        kind: ModelKind,
+        vessel: Vessel<T, G, W, C>,
+    ) -> Self {
+        Self::lossless(kind.build(share_geometry(vessel)))
+    }
+
+    /// The classical model on `vessel`, without a loss.
+    pub fn classical<G: Geometry<T> + Send + Sync + 'static>(vessel: Vessel<T, G, W, C>) -> Self {
+        Self::lossless(AnyModel::Classical(ClassicalModel::new(share_geometry(
+            vessel,
+        ))))
+    }
+
+    /// The extended model (the paper's wall traction) on `vessel`, without
+    /// a loss.
+    pub fn extended<G: Geometry<T> + Send + Sync + 'static>(vessel: Vessel<T, G, W, C>) -> Self {
+        Self::lossless(AnyModel::Extended(ExtendedModel::new(share_geometry(
+            vessel,
+        ))))
+    }
+
+    /// The same model with `loss` in its momentum equation (replacing any
+    /// loss it had); fails as [`WithLoss::new`] does when the loss does not
+    /// fit the vessel.
+    pub fn with_loss(self, loss: impl Into<AnyLoss<T>>) -> Result<Self, Error> {
+        WithLoss::new(self.into_parts().0, loss.into())
+    }
+
+    /// The vessel data (`None` for a custom model, whose data are its own).
+    pub fn vessel(&self) -> Option<&Vessel<T, SharedGeometry<T>, W, C>> {
+        self.model().vessel()
+    }
+
+    fn lossless(model: AnyModel<T, SharedGeometry<T>, W, C>) -> Self {
+        WithLoss::new(model, AnyLoss::None)
+            .expect("no loss always fits: AnyLoss::None prepares nothing and keeps the friction")
+    }
+}
+
+/// The vessel with its geometry behind a shared pointer.
+fn share_geometry<T: Real, G: Geometry<T> + Send + Sync + 'static, W, C>(
+    vessel: Vessel<T, G, W, C>,
+) -> Vessel<T, SharedGeometry<T>, W, C> {
+    Vessel {
+        geometry: Arc::new(vessel.geometry),
+        wall: vessel.wall,
+        closure: vessel.closure,
+        fluid: vessel.fluid,
+    }
+}
+
+impl<T> From<SegmentLoss<T>> for AnyLoss<T> {
+    fn from(loss: SegmentLoss<T>) -> Self {
+        AnyLoss::Segment(loss)
+    }
+}
+
+impl<T> From<ExpansionLoss<T>> for AnyLoss<T> {
+    fn from(loss: ExpansionLoss<T>) -> Self {
+        AnyLoss::Expansion(loss)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::numerics::law::{BalanceLaw, State};
+    use crate::physics::fluid::Fluid;
+    use crate::physics::geometry::PaperStenosis;
+    use crate::physics::loss::PressureLoss;
+    use crate::physics::model::Model;
+
+    fn vessel() -> Vessel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>> {
+        Vessel::new(
+            PaperStenosis::new(6.0, 0.18, 0.5).unwrap(),
+            SqrtAreaWall::thin_shell(0.06, 5.02e6, 0.5, 0.18, 0.0).unwrap(),
+            PowerLawProfile::from_gamma(9.0).unwrap(),
+            Fluid::new(1.055, 0.04).unwrap(),
+        )
+        .unwrap()
+    }
+
+    /// Without a loss, a vessel model is its concrete model to the bit, point
+    /// by point and in batches.
+    #[test]
+    fn lossless_model_is_the_concrete_model() {
+        let concrete = ExtendedModel::new(vessel());
+        let wrapped: VesselModel = VesselModel::extended(vessel());
+        let (mut us, mut dus, mut ps, mut qs) = (vec![], vec![], vec![], vec![]);
+        for i in 0..=60 {
+            let z = 0.1 * f64::from(i);
+            let (p, q) = (concrete.point(z), wrapped.point(z));
+            let u = State::new(0.9 * concrete.reference_area(&p), 3.0 + 0.1 * z);
+            let du = State::new(0.01, -0.2);
+            assert_eq!(concrete.flux(&u, &p), wrapped.flux(&u, &q));
+            assert_eq!(concrete.source(&u, &du, &p), wrapped.source(&u, &du, &q));
+            assert_eq!(concrete.eigenvalues(&u, &p), wrapped.eigenvalues(&u, &q));
+            assert_eq!(concrete.pressure(&u, &p), wrapped.pressure(&u, &q));
+            us.push(u);
+            dus.push(du);
+            ps.push(p);
+            qs.push(q);
+        }
+        let n = us.len();
+        let (mut fa, mut sa) = (vec![State::zeros(); n], vec![State::zeros(); n]);
+        let (mut fb, mut sb) = (vec![State::zeros(); n], vec![State::zeros(); n]);
+        concrete.flux_and_source_batch(&us, &dus, &ps, &mut fa, &mut sa);
+        wrapped.flux_and_source_batch(&us, &dus, &qs, &mut fb, &mut sb);
+        let (a, b) = ((fa, sa), (fb, sb));
+        assert_eq!(a, b);
+    }
+
+    /// The separation loss adds a momentum sink behind the throat (where
+    /// the vessel widens and the flow is forward) and nothing upstream.
+    #[test]
+    fn with_loss_adds_the_sink_downstream_of_the_throat() {
+        let plain: VesselModel = VesselModel::of_kind(ModelKind::Classical, vessel());
+        let lossy = plain
+            .clone()
+            .with_loss(ExpansionLoss::of_closure(&vessel().closure))
+            .unwrap();
+        assert_eq!(lossy.loss().name(), "expansion");
+        let du = State::new(0.0, 0.0);
+        let at = |z: f64| {
+            let (p, q) = (plain.point(z), lossy.point(z));
+            let u = State::new(plain.reference_area(&p), 5.0);
+            lossy.source(&u, &du, &q)[1] - plain.source(&u, &du, &p)[1]
+        };
+        assert_eq!(at(2.0), 0.0);
+        assert!(at(3.3) < 0.0, "sink behind the throat: {}", at(3.3));
+        // a second loss replaces the first
+        let replaced = lossy.with_loss(AnyLoss::None).unwrap();
+        assert_eq!(replaced.loss().name(), "none");
+    }
+}
