@@ -13,7 +13,7 @@
 //! by explicit time marching from rest (`--method march`, the paper's way).
 //! ```
 //!
-//! Writes `DIR/<model>_<case>.csv` (z,A,Q,U,p at 601 points, CGS),
+//! Writes `DIR/<model>_<case>.csv` (z,area,flow,velocity,pressure at 601 points, CGS),
 //! `DIR/summary.csv`, and `DIR/velocity_<case>.svg`, `DIR/pressure_<case>.svg`
 //! (classical and extended) and `DIR/pressure_established_<case>.svg`;
 //! prints `<model>_<case>_p0=...`, `_max_U`, `_z_max_U`, `_max_abs_p2`,

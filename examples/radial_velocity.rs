@@ -20,7 +20,7 @@
 //! (z,r,u_z,u_r_kinematic,u_r_momentum,u_r_paper_code: 51 radii at the
 //! paper's planes z = 2.16 and 2.82 cm); `fsi3d.csv` (the 3D u_r binned in
 //! r/R beside each reconstruction); the 1D profile `profile.csv`
-//! (z,A,Q,U,p); `summary.csv` (case, model, stenosis loss, reconstruction,
+//! (z,area,flow,velocity,pressure); `summary.csv` (case, model, stenosis loss, reconstruction,
 //! p(0), p(0) - p(L)); and SVG figures `radial_profiles.svg`, `field_u_z.svg`,
 //! `field_u_r.svg`. Headline numbers are printed as key=value lines.
 

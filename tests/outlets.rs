@@ -303,8 +303,17 @@ fn probes_record_every_nth_step_and_write_csv() {
     let path = std::env::temp_dir().join("bloodflow1d-test-probe.csv");
     series.write_csv(&path).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
-    assert!(text.starts_with("t,p,Q,A,U\n"));
+    assert!(text.starts_with("t,pressure,flow,area,velocity\n"));
     assert_eq!(text.lines().count(), 12);
+    // the samples' CSV names its columns as the Python tables do
+    let path = std::env::temp_dir().join("bloodflow1d-test-samples.csv");
+    s.write_csv(&path, 5).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        text.starts_with("z,area,flow,velocity,pressure\n"),
+        "{text}"
+    );
+    assert_eq!(text.lines().count(), 6);
     assert!(s.add_probe("outside", 10.5, 1).is_err());
     assert!(s.add_probe("never", 1.0, 0).is_err());
 }

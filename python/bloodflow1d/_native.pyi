@@ -55,8 +55,8 @@ class BloodflowError(Exception):
 
     kind: str
     fields: Dict[str, Any]
-    # also ``vessel: str``, present only when the failure was in one vessel
-    # of a network
+    # also ``vessel: str`` and ``vessel_index: int``, present only when the
+    # failure was in one vessel of a network
 
 class ParameterError(BloodflowError):
     """A parameter outside its admissible range."""

@@ -424,7 +424,10 @@ impl Solver {
     /// Builds a solver: the same arguments as ``SolverSpec`` (which checks
     /// them), then ``SolverSpec.build()``.
     #[new]
-    #[pyo3(signature = (*args, **kwargs))]
+    #[pyo3(
+        signature = (*args, **kwargs),
+        text_signature = "(vessel, *, model='extended', elements=None, nodes=None, degree=2, quadrature_points=None, cfl=None, time_step=None, time_stepper='ssp-rk3', flux='llf', scheme='plain', inlet=None, outlet=None, initial=None)"
+    )]
     fn new(
         py: Python<'_>,
         args: &Bound<'_, pyo3::types::PyTuple>,
@@ -538,7 +541,8 @@ impl Solver {
             .radial_field_in(py, 0, nz, nr, reconstruction, z)
     }
 
-    /// Writes ``n`` samples (z, A, Q, U, p) to a CSV file.
+    /// Writes ``n`` samples to a CSV file, with the columns of ``sample``
+    /// (z, area, flow, velocity, pressure).
     #[pyo3(signature = (path, n = 601))]
     fn write_csv(
         slf: PyRef<'_, Self>,

@@ -113,3 +113,17 @@ def test_probe_names_are_unique():
     with pytest.raises(bf.ParameterError) as info:
         solver.add_probe("outside", 7.0)
     assert info.value.parameter == "z" and info.value.value == 7.0
+
+
+def test_an_error_in_a_vessel_of_a_network_names_it_and_its_index():
+    from test_network_radial import sqrt_wall_vessel
+
+    net = bf.Network()
+    a = net.add_vessel("a", bf.SolverSpec(sqrt_wall_vessel(0.1, 5e-3, 5e5, 5e-4), elements=4,
+                                          inlet=bf.Boundary.flow(1e-6)))
+    b = net.add_vessel("b", bf.SolverSpec(sqrt_wall_vessel(0.1, 5e-3, 5e5, 5e-4), elements=4,
+                                          degree=99, outlet=bf.Boundary.pressure(0.0)))
+    net.join([(a, "outlet"), (b, "inlet")])
+    with pytest.raises(bf.ParameterError) as e:
+        net.build()
+    assert (e.value.vessel, e.value.vessel_index, e.value.parameter) == ("b", b, "degree")

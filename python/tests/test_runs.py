@@ -98,3 +98,12 @@ def test_ctrl_c_stops_a_run_and_keeps_the_state():
     assert 0.0 < t < 1e3
     solver.advance_steps(1)  # still usable
     assert solver.time > t
+
+
+def test_the_csv_of_samples_has_the_tables_columns(tmp_path):
+    s = slow_cca(1.0e-6)
+    path = tmp_path / "samples.csv"
+    s.write_csv(path, 5)
+    header, *rows = path.read_text().splitlines()
+    assert header.split(",") == s.sample(5).columns
+    assert len(rows) == 5

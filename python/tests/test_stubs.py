@@ -18,3 +18,17 @@ def test_stubs_match_the_module(tmp_path):
         capture_output=True, text=True, timeout=600,
     )
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_help_shows_the_solvers_arguments():
+    # Solver passes its arguments on to SolverSpec; help() and inspect show
+    # SolverSpec's, not (*args, **kwargs)
+    import inspect
+
+    import bloodflow1d as bf
+
+    solver, spec = inspect.signature(bf.Solver), inspect.signature(bf.SolverSpec)
+    assert list(solver.parameters) == list(spec.parameters)
+    assert [p.default for p in solver.parameters.values()] == \
+        [p.default for p in spec.parameters.values()]
+    assert "time_stepper='ssp-rk3'" in str(solver)

@@ -32,7 +32,7 @@
 //! converges when both residuals are below the tolerance, or when a full
 //! Newton step no longer moves any area beyond 8 machine epsilons and the
 //! residuals are below 1e-9 (the rounding floor). A solve that does not
-//! converge is an error ([`JunctionFailure`]), never ignored.
+//! converge is an error ([`Error::JunctionNotConverged`](crate::Error::JunctionNotConverged)), never ignored.
 //!
 //! May import: the scalar, the numerics' state and `Side`, the physics'
 //! models and characteristics.
@@ -109,6 +109,28 @@ pub struct EndPressure<T> {
 }
 
 impl<T: Real> EndPressure<T> {
+    /// The data of an end (for testing a [`JunctionPressure`] outside a
+    /// network; a network builds them itself).
+    pub fn new(
+        end: usize,
+        side: Side,
+        state: State<T>,
+        pressure: T,
+        pressure_gradient: [T; 2],
+        density: T,
+        speed: T,
+    ) -> Self {
+        Self {
+            end,
+            side,
+            state,
+            pressure,
+            pressure_gradient,
+            density,
+            speed,
+        }
+    }
+
     /// dp/dA along the curve: ∂p/∂A + ∂p/∂Q λ.
     #[inline]
     pub fn pressure_slope(&self) -> T {
@@ -160,15 +182,16 @@ pub(crate) fn pressure_along_curve<T: Real, M: Model<T>, L: JunctionPressure<T> 
     end: usize,
     side: Side,
 ) -> (T, T) {
-    law.pressure(&EndPressure {
+    let (p, gradient) = (model.pressure(u, point), model.pressure_gradient(u, point));
+    law.pressure(&EndPressure::new(
         end,
         side,
-        state: *u,
-        pressure: model.pressure(u, point),
-        pressure_gradient: model.pressure_gradient(u, point),
-        density: model.density(),
-        speed: lambda,
-    })
+        *u,
+        p,
+        gradient,
+        model.density(),
+        lambda,
+    ))
 }
 
 /// How junctions are solved (`JunctionCoupling::default()
@@ -236,8 +259,7 @@ pub struct JunctionSolution {
 
 /// A junction solve that failed.
 #[derive(Debug, Clone, PartialEq)]
-#[non_exhaustive]
-pub struct JunctionFailure {
+pub(crate) struct JunctionFailure {
     /// Iterations taken.
     pub iterations: usize,
     /// The larger of the two relative residuals at the last iterate.

@@ -570,12 +570,16 @@ where
                     .solve(&self.coupling.continuity, end, &mut self.scratch[j]),
             },
         };
+        let law = self.laws[j].as_ref().map(|l| l.name().to_owned());
         solved.map_err(|f| NumericsError::Junction {
             junction: j,
             t: t.as_f64(),
             iterations: f.iterations,
             residual: f.residual,
-            reason: f.reason,
+            reason: match law {
+                Some(name) => format!("{} (the junction's own pressure law `{name}`)", f.reason),
+                None => f.reason,
+            },
         })
     }
 

@@ -20,9 +20,10 @@ macro_rules! law_methods {
             fn right_eigenvectors(&self, u: &State<T>; p) -> Matrix2<T>;
             fn left_eigenvectors(&self, u: &State<T>; p) -> Matrix2<T>;
             fn is_admissible(&self, u: &State<T>; p) -> bool;
-            /// The wrapped model's family (a loss vanishes at Q = 0, so the
-            /// model's states at rest stay steady with it; its moving
-            /// members balance the model's part without the loss).
+            /// The wrapped model's family of steady states (with a loss:
+            /// the loss vanishes at Q = 0, so the model's states at rest
+            /// stay steady; its moving members balance the model's part
+            /// without the loss).
             #[inline] fn equilibrium(&self, theta: T, flow: T; p) -> Option<(State<T>, State<T>)>;
             fn equilibrium_parameter(&self, u: &State<T>; p) -> Option<T>;
             fn has_moving_equilibria(&self) -> bool;

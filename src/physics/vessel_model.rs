@@ -30,9 +30,11 @@ pub type SharedGeometry<T> = Arc<dyn Geometry<T> + Send + Sync>;
 ///
 /// Build one with [`VesselModel::classical`], [`VesselModel::extended`] or
 /// [`VesselModel::of_kind`], and add a loss with
-/// [`VesselModel::with_loss`]. Against the concrete model types it costs
-/// one branch on the model and one on the loss per quadrature point
-/// (measured in docs/performance.md; `perf_report` prints the ratio).
+/// [`VesselModel::with_loss`]. The run-time choice costs kernel time
+/// against the concrete model types: a match per call outside the model's
+/// own batches, larger point data and copies of the model's points for its
+/// batches (about twice the concrete `ExtendedModel`'s time per DOF and
+/// stage; `perf_report`'s `vessel_model_ratio`, docs/performance.md).
 ///
 /// A network of classical vessels with one extended, stenotic vessel that
 /// carries the separation loss (cgs units, the paper's 50 % stenosis):
@@ -192,7 +194,10 @@ mod tests {
         let (mut fb, mut sb) = (vec![State::zeros(); n], vec![State::zeros(); n]);
         concrete.flux_and_source_batch(&us, &dus, &ps, &mut fa, &mut sa);
         wrapped.flux_and_source_batch(&us, &dus, &qs, &mut fb, &mut sb);
-        let (a, b) = ((fa, sa), (fb, sb));
+        let bits = |v: &[State<f64>]| -> Vec<[u64; 2]> {
+            v.iter().map(|x| [x[0].to_bits(), x[1].to_bits()]).collect()
+        };
+        let (a, b) = ((bits(&fa), bits(&sa)), (bits(&fb), bits(&sb)));
         assert_eq!(a, b);
     }
 

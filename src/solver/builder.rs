@@ -227,21 +227,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
 
     /// Replaces the numerical flux.
     pub fn numerical_flux<G: NumericalFlux<T, M>>(self, flux: G) -> SolverBuilder<T, M, G, S> {
-        SolverBuilder {
-            model: self.model,
-            flux,
-            source: self.source,
-            elements: self.elements,
-            nodes: self.nodes,
-            degree: self.degree,
-            quadrature_points: self.quadrature_points,
-            time_step: self.time_step,
-            tableau: self.tableau,
-            inlet: self.inlet,
-            outlet: self.outlet,
-            initial: self.initial,
-            scheme: self.scheme,
-        }
+        self.with_parts(|_, source| (flux, source))
     }
 
     /// Replaces the source discretisation.
@@ -249,9 +235,16 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
         self,
         source: R,
     ) -> SolverBuilder<T, M, F, R> {
+        self.with_parts(|flux, _| (flux, source))
+    }
+
+    /// The same settings with the flux and the source discretisation that
+    /// `parts` makes of the present ones.
+    fn with_parts<G, R>(self, parts: impl FnOnce(F, S) -> (G, R)) -> SolverBuilder<T, M, G, R> {
+        let (flux, source) = parts(self.flux, self.source);
         SolverBuilder {
             model: self.model,
-            flux: self.flux,
+            flux,
             source,
             elements: self.elements,
             nodes: self.nodes,

@@ -163,7 +163,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
         self.the_vessel().sample(n)
     }
 
-    /// Writes `n` evenly spaced samples as CSV with header `z,A,Q,U,p`.
+    /// Writes `n` evenly spaced samples as CSV with header `z,area,flow,velocity,pressure`.
     pub fn write_csv(&self, path: impl AsRef<std::path::Path>, n: usize) -> Result<(), Error> {
         self.the_vessel().write_csv(path, n)
     }
@@ -180,24 +180,8 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
     }
 }
 
-/// The DG field of `op` given by `coefficients` and its z-derivative at z
-/// in [0, L], with the interface rule of [`located`].
-pub(crate) fn field_at<T, M, F, S>(
-    op: &DgOperator<T, M, F, S>,
-    coefficients: &[T],
-    z: T,
-) -> Result<(State<T>, State<T>), Error>
-where
-    T: Real,
-    M: Model<T>,
-    F: NumericalFlux<T, M>,
-    S: SourceDiscretization<T, M>,
-{
-    located(op, z, |e, xi| op.evaluate_in(coefficients, e, xi))
-}
-
 /// The state `u` of `op` and its z-derivative at z as the scheme represents
-/// it ([`DgOperator::state_in`]), with the interface rule of [`field_at`].
+/// it ([`DgOperator::state_in`]), with the interface rule of [`located`].
 pub(crate) fn state_at<T, M, F, S>(
     op: &DgOperator<T, M, F, S>,
     u: &[T],
@@ -252,7 +236,7 @@ where
 /// `at(e, ξ)` at z in [0, L]; at an element interface (within 1e-9 of the
 /// element width) the mean of both sides, at a breakpoint the side to the
 /// right of it.
-fn located<T, M, F, S>(
+pub(crate) fn located<T, M, F, S>(
     op: &DgOperator<T, M, F, S>,
     z: T,
     at: impl Fn(usize, T) -> (State<T>, State<T>),
@@ -347,7 +331,7 @@ where
         .fold(T::zero(), |a, b| a + b)
 }
 
-/// Writes samples as CSV with header `z,A,Q,U,p` (full precision).
+/// Writes samples as CSV with header `z,area,flow,velocity,pressure` (full precision).
 pub fn write_samples_csv<T: Real>(
     path: impl AsRef<std::path::Path>,
     samples: &[Sample<T>],
@@ -360,5 +344,5 @@ pub fn write_samples_csv<T: Real>(
         samples.iter().map(|s| s.pressure).collect(),
     ];
     let refs: Vec<&[T]> = columns.iter().map(|c| c.as_slice()).collect();
-    crate::io::csv::write_columns(path, &["z", "A", "Q", "U", "p"], &refs)
+    crate::io::csv::write_columns(path, &["z", "area", "flow", "velocity", "pressure"], &refs)
 }

@@ -193,8 +193,12 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
     /// net.join_with([a.outlet(), b.inlet()], Lossy(0.5));
     /// let mut solver = net.build()?;
     /// SteadySolver::default().solve(&mut solver)?;
-    /// let jump = solver.evaluate(a.0, 0.05)?.pressure - solver.evaluate(b.0, 0.0)?.pressure;
-    /// assert!(jump > 0.0);
+    /// let (up, down) = (solver.evaluate(a.0, 0.05)?, solver.evaluate(b.0, 0.0)?);
+    /// // the static pressure drops by the loss K ρ U²/2 (and the tiny change
+    /// // of ρ U²/2 between the two ends), to 1 %
+    /// let loss = 0.5 * 0.5 * 1060.0 * down.velocity * down.velocity;
+    /// let kinetic = 0.5 * 1060.0 * (down.velocity.powi(2) - up.velocity.powi(2));
+    /// assert!((up.pressure - down.pressure - loss - kinetic).abs() < 0.01 * loss);
     /// # Ok::<(), bloodflow1d::Error>(())
     /// ```
     pub fn join_with(

@@ -99,11 +99,12 @@ impl<T: Real> TimeSeries<T> {
         s / (t[t.len() - 1] - t[0])
     }
 
-    /// Writes the series as CSV with header `t,p,Q,A,U`.
+    /// Writes the series as CSV with header `t,pressure,flow,area,velocity` (the
+    /// fields' names, as the Python tables have them).
     pub fn write_csv(&self, path: impl AsRef<std::path::Path>) -> Result<(), Error> {
         crate::io::csv::write_columns(
             path,
-            &["t", "p", "Q", "A", "U"],
+            &["t", "pressure", "flow", "area", "velocity"],
             &[
                 &self.t,
                 &self.pressure,

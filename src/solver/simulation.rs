@@ -38,7 +38,7 @@ use crate::solver::observer::{Observer, Progress, StopReason};
 use crate::solver::probe::{Probe, TimeSeries};
 use crate::solver::report::{PeriodicCriterion, RunReport, SteadyCriterion};
 use crate::solver::run::{Marching, advance_to, run_periodic};
-use crate::solver::{Sample, evaluate, field_at, sample_point, state_at, volume};
+use crate::solver::{Sample, evaluate, located, sample_point, state_at, volume};
 
 /// The semi-discretisation of one vessel of the system `D`.
 pub type VesselDiscretization<T, D> = DgSemidiscretization<
@@ -247,28 +247,16 @@ where
         }
     }
 
-    fn named_error(&self, e: Error, names: &[String]) -> Error {
+    fn named_error(&self, mut e: Error, names: &[String]) -> Error {
+        if let Error::JunctionNotConverged { junction, ends, .. } = &mut e {
+            *ends = self.topology().junction_label(*junction, names);
+        }
         match e {
             Error::InVessel {
                 index: Some(i),
                 source,
                 ..
             } if i < names.len() => self.vessel_error(i, *source, names),
-            Error::JunctionNotConverged {
-                junction,
-                t,
-                iterations,
-                residual,
-                reason,
-                ..
-            } => Error::JunctionNotConverged {
-                junction,
-                ends: self.topology().junction_label(junction, names),
-                t,
-                iterations,
-                residual,
-                reason,
-            },
             e => e,
         }
     }
@@ -581,7 +569,9 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
         z.iter()
             .map(|&z| {
                 let (u, du) = view.state_at(z)?;
-                let (ut, _) = field_at(op, &rates[range.clone()], z)
+                // the rates as a DG field of the vessel
+                let rates = &rates[range.clone()];
+                let (ut, _) = located(op, z, |e, xi| op.evaluate_in(rates, e, xi))
                     .map_err(|e| self.system.vessel_error(i, e, &self.names))?;
                 let p = sample_point(op, z);
                 Ok(crate::radial::Section {
@@ -1074,7 +1064,7 @@ impl<'a, T: Real, D: VesselSystem<T>> VesselView<'a, T, D> {
             .collect()
     }
 
-    /// Writes `n` evenly spaced samples as CSV with header `z,A,Q,U,p`.
+    /// Writes `n` evenly spaced samples as CSV with header `z,area,flow,velocity,pressure`.
     pub fn write_csv(&self, path: impl AsRef<std::path::Path>, n: usize) -> Result<(), Error> {
         crate::solver::write_samples_csv(path, &self.sample(n)?)
     }

@@ -112,8 +112,10 @@ pub trait PressureLoss<T: Real> {
         false
     }
 
-    /// Whether the loss can act anywhere (`false` for no loss: a
-    /// [`WithLoss`] then leaves the model's batches alone).
+    /// Whether the loss can act anywhere (`true` by default). `false`
+    /// promises that [`PressureLoss::source`] and its derivatives are zero
+    /// everywhere and that it replaces no friction (no loss: a [`WithLoss`]
+    /// then skips the loss's pass over the points of a batch).
     fn acts(&self) -> bool {
         true
     }

@@ -215,7 +215,8 @@ impl<T: Real, M: Model<T>, L: PressureLoss<T>> BalanceLaw<T> for WithLoss<M, L> 
     }
     /// The model's own batch on chunks of its points (copied out of the
     /// combined points), so that its per-point loop stays free of run-time
-    /// choices and vectorises; then the loss, point by point.
+    /// choices and vectorises; then the loss, point by point, where it can
+    /// act ([`PressureLoss::acts`]).
     #[inline]
     fn flux_and_source_batch(
         &self,
@@ -228,14 +229,6 @@ impl<T: Real, M: Model<T>, L: PressureLoss<T>> BalanceLaw<T> for WithLoss<M, L> 
         const CHUNK: usize = 64;
         let n = u.len();
         if n == 0 {
-            return;
-        }
-        if !self.loss.acts() {
-            // no loss: the model's own values point by point, without the
-            // copies of its points
-            for i in 0..n {
-                (flux[i], source[i]) = self.model.flux_and_source(&u[i], &du[i], &p[i].model);
-            }
             return;
         }
         let mut inner = [p[0].model; CHUNK];
@@ -254,6 +247,9 @@ impl<T: Real, M: Model<T>, L: PressureLoss<T>> BalanceLaw<T> for WithLoss<M, L> 
                 &mut source[start..end],
             );
             start = end;
+        }
+        if !self.loss.acts() {
+            return;
         }
         for ((s, u), p) in source[..n].iter_mut().zip(u).zip(&p[..n]) {
             s[1] += self.extra(u, p);
