@@ -4,7 +4,7 @@
 //! [`num_traits::Float`] (so `x.sqrt()` and friends resolve unambiguously) and
 //! adds what `nalgebra` needs to do arithmetic on `Vector2<T>` and `Matrix2<T>`.
 //! `f64` is the tested default; `f32` is tested as well (the paper's case with
-//! every boundary condition, `tests/single_precision.rs`): iteration
+//! every boundary condition, `tests/single_vessel/single_precision.rs`): iteration
 //! tolerances and difference steps scale with the scalar's epsilon
 //! ([`Real::resolvable`], [`Real::difference_step`]).
 

@@ -3,7 +3,7 @@
 //! (UTA) and the aortic bifurcation (ibif), with their three-element
 //! Windkessel outlets and the inflow tables shipped with openBF (copied,
 //! with their licence, to `tests/data/openbf/`). Shared by
-//! `examples/boileau.rs` and `tests/boileau.rs`.
+//! `examples/boileau.rs` and `tests/networks/boileau.rs`.
 //!
 //! Parameters: `../shared/benchmarks/README.md` (Boileau et al. 2015, the
 //! paper's tables). Tube law p = p_d + (β/A_d)(√A - √A_d), β = (4/3)√π E h;

@@ -3,7 +3,7 @@
 //! data supplement, doi:10.6084/m9.figshare.1586944): the paper's error
 //! measures (its Eqs. 10-13), the time alignment that reproduces its
 //! tables, and the six 1D codes' published errors (Tables IV, VI, VIII).
-//! Shared by `examples/boileau.rs` and `tests/boileau.rs`.
+//! Shared by `examples/boileau.rs` and `tests/networks/boileau.rs`.
 //!
 //! A reference file has one row per ms over one cycle: t [s], P [kPa],
 //! Q [ml/s], dr [mm] and, for single vessels, dP [kPa]. The 3D cycle's time

@@ -61,7 +61,7 @@ pub const DEFAULT_CFL: f64 = 0.5;
 /// (Q^2/A and the tube law's A^(3/2) are close to quadratic over an element),
 /// and integrates the mass matrix and the source against P^k exactly for
 /// polynomial data. In the manufactured-solution test
-/// (`default_quadrature_matches_over_integration` in tests/manufactured.rs)
+/// (`default_quadrature_matches_over_integration` in tests/single_vessel/manufactured.rs)
 /// its errors agree with those of 2k + 3 points to 5e-5 relative for
 /// k = 1..3 and 1.3e-3 for k = 4, and a step takes about 30 % less time
 /// (docs/performance.md). The paper's code used 12 points for P1.

@@ -6,7 +6,7 @@
 //! bands below are those measurements with a margin, so that a change of
 //! the scheme that moves them shows up here.
 
-mod common;
+use crate::common;
 
 use bloodflow1d::prelude::*;
 use common::cases::stenosis;

@@ -5,7 +5,7 @@
 //! coarse mesh as on a fine one; the steady Newton solver converges with
 //! the scheme. The plain scheme is run beside it to show what it fixes.
 
-mod common;
+use crate::common;
 
 use bloodflow1d::prelude::*;
 use bloodflow1d::solver::network::{NetworkBuilder, NetworkSolver, TimeStepping};

@@ -7,9 +7,9 @@
 //! error measures, beside the six published 1D codes (the measures and the
 //! alignment checked first on the benchmark's own FVM results).
 
-#[path = "../examples/common/boileau.rs"]
-mod boileau;
-#[path = "../examples/common/boileau_reference.rs"]
+#[path = "../../examples/common/boileau.rs"]
+mod cases;
+#[path = "../../examples/common/boileau_reference.rs"]
 mod boileau_reference;
 
 use std::path::PathBuf;
@@ -17,7 +17,7 @@ use std::path::PathBuf;
 use bloodflow1d::prelude::*;
 use bloodflow1d::solver::TimeSeries;
 use bloodflow1d::solver::report::MMHG_PA;
-use boileau::Case;
+use cases::Case;
 use boileau_reference::{Line, Reference, SiteRecords};
 
 /// Time and value of the pressure peak at the probe, refined by a parabola
@@ -51,12 +51,12 @@ fn pulse_at_middle(case: Case) -> (f64, f64) {
 
 #[test]
 fn single_pulse_travels_at_c0_with_the_linear_amplitude() {
-    let case = boileau::PULSE;
+    let case = cases::PULSE;
     let c0 = case.wave_speed();
     assert!((c0 - 6.17).abs() < 0.01, "c0 = {c0}");
     let (arrival, p_peak) = pulse_at_middle(case);
     let expected_arrival = 0.05 + case.length / (2.0 * c0);
-    let expected_peak = case.density * c0 * boileau::PULSE_PEAK / case.area();
+    let expected_peak = case.density * c0 * cases::PULSE_PEAK / case.area();
     eprintln!(
         "inviscid: arrival {arrival:.5} s (expected {expected_arrival:.5}), peak {p_peak:.5} Pa \
          (expected {expected_peak:.5})"
@@ -123,12 +123,12 @@ fn check_windkessel_case(case: Case) {
 
 #[test]
 fn common_carotid_reaches_its_periodic_state() {
-    check_windkessel_case(boileau::CCA);
+    check_windkessel_case(cases::CCA);
 }
 
 #[test]
 fn upper_thoracic_aorta_reaches_its_periodic_state() {
-    check_windkessel_case(boileau::UTA);
+    check_windkessel_case(cases::UTA);
 }
 
 /// The copy of the benchmark's data that a clean clone has.
@@ -246,23 +246,23 @@ fn single_vessel_against_3d(case: Case, elements: usize, reference: Reference) {
 
 #[test]
 fn common_carotid_within_the_six_codes_errors_against_3d() {
-    single_vessel_against_3d(boileau::CCA, 12, boileau_reference::CCA);
+    single_vessel_against_3d(cases::CCA, 12, boileau_reference::CCA);
 }
 
 #[test]
 fn upper_thoracic_aorta_within_the_six_codes_errors_against_3d() {
-    single_vessel_against_3d(boileau::UTA, 24, boileau_reference::UTA);
+    single_vessel_against_3d(cases::UTA, 24, boileau_reference::UTA);
 }
 
 #[test]
 fn aortic_bifurcation_within_the_six_codes_errors_against_3d() {
-    let (parent, daughter) = (boileau::IBIF_PARENT, boileau::IBIF_DAUGHTER);
-    let settings = boileau::BifurcationSettings {
+    let (parent, daughter) = (cases::IBIF_PARENT, cases::IBIF_DAUGHTER);
+    let settings = cases::BifurcationSettings {
         degree: DEGREE,
         elements: 6,
         ..Default::default()
     };
-    let mut net = boileau::bifurcation(parent, daughter, &settings).unwrap();
+    let mut net = cases::bifurcation(parent, daughter, &settings).unwrap();
     net.add_probe(0, "aorta_mid", parent.length / 2.0, 1)
         .unwrap();
     net.add_probe(0, "aorta_end", parent.length, 1).unwrap();
@@ -303,14 +303,14 @@ fn the_benchmark_ran_the_cca_with_alpha_one_and_poiseuille_friction() {
     // the evidence for the case's alpha = 1 and zeta = 2 (docs/validation.md
     // §16): the FVM code's pressure difference along the vessel is matched
     // with them and missed with the profile's alpha or zeta = 9
-    let ours = cca_dp_against_fvm(boileau::CCA);
+    let ours = cca_dp_against_fvm(cases::CCA);
     let profile_alpha = cca_dp_against_fvm(Case {
         alpha: None,
-        ..boileau::CCA
+        ..cases::CCA
     });
     let zeta_9 = cca_dp_against_fvm(Case {
         zeta: 9.0,
-        ..boileau::CCA
+        ..cases::CCA
     });
     eprintln!(
         "CCA dP against the FVM, RMS %: alpha = 1, zeta = 2: {ours:.3}; alpha = 4/3: \

@@ -7,7 +7,7 @@
 //! linear acoustics predicts, the Newton Jacobian matches differences, and
 //! a breakpoint that is not a mesh node is a typed error.
 
-mod common;
+use crate::common;
 
 use bloodflow1d::prelude::*;
 use common::cases::{self, RHO};

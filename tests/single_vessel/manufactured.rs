@@ -8,7 +8,7 @@
 //! (see `tests/common/mms_derivation.py`); nothing here is computed by the
 //! code under test except the numerical solution.
 
-mod common;
+use crate::common;
 
 use bloodflow1d::numerics::basis::gauss_legendre;
 use bloodflow1d::numerics::source::{Forced, Pointwise};

@@ -4,7 +4,7 @@
 //! the total volume (in the vessels plus what crossed the boundaries) is
 //! conserved.
 
-mod network_common;
+use crate::network_common;
 
 use bloodflow1d::prelude::*;
 use bloodflow1d::solver::network::{NetworkBuilder, NetworkSolver};

@@ -4,9 +4,9 @@
 //! (errors against a global-step run at a 16 times smaller step, on the
 //! same mesh), and the results agree with the global step's.
 
-mod common;
+use crate::common;
 
-mod network_common;
+use crate::network_common;
 
 use bloodflow1d::prelude::*;
 use bloodflow1d::solver::network::{NetworkBuilder, NetworkSolver, TimeStepping};

@@ -4,7 +4,7 @@
 //! not change a result; a Newton workspace analyses a new pattern only
 //! when the mesh changes.
 
-mod common;
+use crate::common;
 
 use bloodflow1d::numerics::newton::NewtonWorkspace;
 use bloodflow1d::prelude::*;

@@ -3,9 +3,9 @@
 //! expansion loss against formulas written out here from its definition
 //! (docs/theory.md, section 16), not taken from the code under test.
 
-mod common;
+use crate::common;
 
-mod network_common;
+use crate::network_common;
 
 use bloodflow1d::physics::loss::{
     AnyLoss, ExpansionLoss, LossKind, LumpedStenosis, PressureLoss, SegmentLoss, TwoPort, WithLoss,

@@ -2,7 +2,7 @@
 //! answers, junction conservation and pressure continuity at every step of
 //! a transient bifurcation, typed errors, and mixed models.
 
-mod network_common;
+use crate::network_common;
 
 use bloodflow1d::error::NumericsError;
 use bloodflow1d::network::{EndPressure, JunctionPressure};

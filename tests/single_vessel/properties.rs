@@ -1,6 +1,6 @@
 //! Acceptance 7: invariants checked with proptest.
 
-mod common;
+use crate::common;
 
 use bloodflow1d::prelude::*;
 use proptest::prelude::*;

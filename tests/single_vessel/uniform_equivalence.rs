@@ -1,7 +1,7 @@
 //! Acceptance 3: with uniform R0 the extended and classical models give the
 //! same solution (to 1e-12 relative) after 1000 steps of a pulsatile run.
 
-mod common;
+use crate::common;
 
 use bloodflow1d::prelude::*;
 use common::cases::{E, H, NU, RHO, SIGMA};

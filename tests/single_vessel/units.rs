@@ -1,7 +1,7 @@
 //! Acceptance 6: the 50 % case computed in CGS and in SI agrees after
 //! conversion to 1e-9 relative (nothing in the library hard-codes a unit).
 
-mod common;
+use crate::common;
 
 use bloodflow1d::prelude::*;
 use bloodflow1d::radial::{KinematicReconstruction, MomentumReconstruction, RadialField};

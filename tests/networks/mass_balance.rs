@@ -5,7 +5,7 @@
 //! tabulated spline), where the boundary conditions meet the extended
 //! model's non-conservative source.
 
-mod common;
+use crate::common;
 
 use bloodflow1d::physics::loss::{ExpansionLoss, SegmentLoss, WithLoss, YoungTsai};
 use bloodflow1d::prelude::*;

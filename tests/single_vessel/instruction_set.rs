@@ -3,7 +3,7 @@
 //! version must give bitwise the same numbers as the baseline build: the
 //! kernel performs the same IEEE operations in the same order either way.
 
-mod common;
+use crate::common;
 
 use bloodflow1d::numerics::dg::InstructionSet;
 use bloodflow1d::numerics::time::SemiDiscretization;

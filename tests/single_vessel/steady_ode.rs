@@ -17,7 +17,7 @@
 
 use bloodflow1d::prelude::*;
 
-mod common;
+use crate::common;
 
 use common::cases::{E, H, LENGTH as L, NU, PEAK_VELOCITY, RHO, RMAX, SIGMA, stenosis};
 

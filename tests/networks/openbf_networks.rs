@@ -5,7 +5,7 @@
 //! its tolerance and the network's volume balanced.
 #![cfg(feature = "serde")]
 
-mod network_common;
+use crate::network_common;
 
 use bloodflow1d::io::openbf::{OpenBfModel, OpenBfOptions, OpenBfVesselModel, Strictness};
 use bloodflow1d::prelude::*;

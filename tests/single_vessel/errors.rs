@@ -1,7 +1,7 @@
 //! Acceptance 8: bad input gives typed errors naming the parameter and the
 //! value; a run that goes non-physical stops with `NonPhysicalState`.
 
-mod common;
+use crate::common;
 
 use bloodflow1d::numerics::time::TimeStep;
 use bloodflow1d::prelude::*;

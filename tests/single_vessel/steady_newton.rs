@@ -6,7 +6,7 @@
 //! reports the residual history; any source discretisation with a Jacobian
 //! is accepted, one without is refused with a typed error.
 
-mod common;
+use crate::common;
 
 use bloodflow1d::numerics::source::{Forced, Pointwise, QuadratureData, SourceDiscretization};
 use bloodflow1d::numerics::time::SemiDiscretization;

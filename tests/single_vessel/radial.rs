@@ -3,7 +3,7 @@
 //! straight-vessel steady flow has u_r = 0 and the closure's u_z, and the
 //! VTK output reads back. Expected values are analytic.
 
-mod common;
+use crate::common;
 
 use bloodflow1d::prelude::*;
 use bloodflow1d::radial::{FlowDivergence, KinematicReconstruction, RadialField, Section};

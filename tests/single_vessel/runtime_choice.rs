@@ -4,7 +4,7 @@
 //! differences). The consistency checks accept the shipped physics and name
 //! a wrong implementation.
 
-mod common;
+use crate::common;
 
 use std::sync::Arc;
 
