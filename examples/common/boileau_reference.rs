@@ -58,13 +58,6 @@ pub const MEASURES: [&str; 4] = ["RMS", "MAX", "SYS", "DIAS"];
 /// The names of the six codes, in the order of the tables.
 pub const CODES: [&str; 6] = ["DCG", "LCG", "FEM", "FVM", "McC", "STM"];
 
-/// The published errors of one site: `[measure][quantity][code]` in per
-/// cent, measures as [`MEASURES`], quantities P, Q, dr, dP (dP NaN where a
-/// table has none).
-pub type Published = [[[f64; 6]; 4]; 4];
-
-const NO_DP: [f64; 6] = [f64::NAN; 6];
-
 /// One measuring site of a case.
 #[derive(Debug, Clone, Copy)]
 pub struct Site {
@@ -74,7 +67,6 @@ pub struct Site {
     /// The reference files' stem after `3D`/`FVM` ("" or `_aorta_mid`).
     pub file_suffix: &'static str,
     pub quantities: &'static [Quantity3d],
-    pub published: Published,
 }
 
 /// A case of the benchmark with its 3D reference.
@@ -99,33 +91,6 @@ pub const CCA: Reference = Reference {
         name: "",
         file_suffix: "",
         quantities: SINGLE,
-        // Table IV
-        published: [
-            [
-                [0.20, 0.24, 0.23, 0.28, 0.24, 0.24],
-                [0.39, 0.26, 0.28, 0.29, 0.30, 0.29],
-                [0.96, 1.00, 1.00, 1.07, 1.01, 0.98],
-                [4.42, 4.35, 4.27, 4.21, 4.47, 4.47],
-            ],
-            [
-                [0.34, 0.52, 0.50, 0.66, 0.52, 0.53],
-                [1.23, 1.02, 1.12, 1.07, 1.20, 1.13],
-                [1.75, 1.93, 1.88, 2.28, 1.93, 1.96],
-                [16.69, 16.17, 15.88, 15.60, 16.58, 16.90],
-            ],
-            [
-                [0.27, 0.27, 0.26, 0.29, 0.27, 0.26],
-                [0.55, 0.46, 0.54, 0.58, 0.62, 0.55],
-                [1.65, 1.63, 1.61, 1.68, 1.63, 1.63],
-                [15.05, 15.37, 15.16, 14.83, 15.73, 15.76],
-            ],
-            [
-                [0.28, 0.28, 0.27, 0.29, 0.28, 0.27],
-                [0.25, 0.22, 0.26, 0.24, 0.23, 0.27],
-                [0.08, 0.11, 0.08, 0.12, 0.09, 0.08],
-                [4.99, 4.76, 5.03, 4.91, 4.45, 4.85],
-            ],
-        ],
     }],
 };
 
@@ -137,33 +102,6 @@ pub const UTA: Reference = Reference {
         name: "",
         file_suffix: "",
         quantities: SINGLE,
-        // Table VI
-        published: [
-            [
-                [1.09, 1.21, 1.09, 1.14, 1.08, 1.12],
-                [2.55, 2.19, 2.23, 2.17, 2.22, 2.28],
-                [2.32, 2.41, 2.33, 2.44, 2.33, 2.90],
-                [7.70, 7.23, 7.23, 7.14, 7.23, 7.52],
-            ],
-            [
-                [3.54, 3.55, 3.26, 3.18, 3.27, 3.30],
-                [9.13, 7.20, 7.04, 7.07, 7.04, 7.40],
-                [7.80, 7.67, 7.32, 7.20, 7.09, 8.04],
-                [31.83, 29.31, 29.15, 29.13, 29.31, 31.19],
-            ],
-            [
-                [0.57, 0.32, 0.56, 0.71, 0.55, 0.59],
-                [5.56, 5.36, 5.63, 5.29, 5.58, 5.56],
-                [2.54, 1.93, 2.50, 2.86, 2.49, 4.48],
-                [8.92, 8.89, 9.29, 8.53, 9.04, 9.70],
-            ],
-            [
-                [0.85, 1.12, 0.88, 0.99, 0.87, 0.85],
-                [2.75, 2.67, 3.09, 3.48, 2.67, 12.95],
-                [1.85, 2.24, 1.89, 2.05, 1.89, 0.00],
-                [7.32, 7.24, 7.60, 6.37, 7.32, 7.47],
-            ],
-        ],
     }],
 };
 
@@ -171,100 +109,21 @@ pub const IBIF: Reference = Reference {
     case: "ibif",
     period: 1.1,
     phase: 0.001,
-    // Table VIII
     sites: &[
         Site {
             name: "aorta_mid",
             file_suffix: "_aorta_mid",
             quantities: NETWORK,
-            published: [
-                [
-                    [0.37, 0.39, 0.37, 0.40, 0.38, 0.38],
-                    [0.89, 0.71, 0.82, 0.81, 0.83, 0.82],
-                    [2.48, 2.43, 2.55, 2.49, 2.48, 2.45],
-                    NO_DP,
-                ],
-                [
-                    [0.61, 0.67, 0.65, 0.68, 0.66, 0.66],
-                    [2.51, 2.24, 2.53, 2.44, 2.56, 2.52],
-                    [4.05, 3.90, 4.03, 4.01, 3.98, 3.94],
-                    NO_DP,
-                ],
-                [
-                    [0.53, 0.54, 0.51, 0.55, 0.53, 0.51],
-                    [2.47, 2.23, 2.52, 2.44, 2.55, 2.52],
-                    [3.96, 3.86, 3.99, 4.00, 3.94, 3.93],
-                    NO_DP,
-                ],
-                [
-                    [0.50, 0.51, 0.47, 0.53, 0.49, 0.48],
-                    [1.16, 1.03, 1.16, 1.16, 1.17, 1.17],
-                    [1.39, 1.37, 1.49, 1.35, 1.40, 1.41],
-                    NO_DP,
-                ],
-            ],
         },
         Site {
             name: "aorta_end",
             file_suffix: "_aorta_end",
             quantities: NETWORK,
-            published: [
-                [
-                    [0.42, 0.43, 0.41, 0.44, 0.42, 0.42],
-                    [1.20, 1.13, 1.12, 1.08, 1.12, 0.46],
-                    [4.07, 4.02, 4.14, 4.08, 4.08, 4.05],
-                    NO_DP,
-                ],
-                [
-                    [0.73, 0.75, 0.72, 0.80, 0.74, 0.73],
-                    [3.55, 3.54, 3.53, 3.28, 3.53, 1.48],
-                    [6.87, 6.76, 6.89, 6.95, 6.85, 6.98],
-                    NO_DP,
-                ],
-                [
-                    [0.71, 0.70, 0.69, 0.72, 0.70, 0.69],
-                    [3.47, 3.53, 3.52, 3.26, 3.52, 1.08],
-                    [6.84, 6.73, 6.87, 6.88, 6.83, 6.90],
-                    NO_DP,
-                ],
-                [
-                    [0.54, 0.55, 0.53, 0.57, 0.54, 0.53],
-                    [1.76, 1.78, 1.76, 1.74, 1.77, 0.69],
-                    [1.93, 1.92, 2.02, 1.89, 1.94, 1.88],
-                    NO_DP,
-                ],
-            ],
         },
         Site {
             name: "iliac_mid",
             file_suffix: "_iliac_mid",
             quantities: NETWORK,
-            published: [
-                [
-                    [0.45, 0.45, 0.44, 0.47, 0.45, 0.44],
-                    [0.92, 0.66, 0.65, 0.68, 0.67, 0.66],
-                    [4.29, 4.30, 4.35, 4.31, 4.31, 4.26],
-                    NO_DP,
-                ],
-                [
-                    [0.84, 0.86, 0.84, 0.92, 0.86, 0.85],
-                    [2.33, 2.00, 2.01, 1.80, 2.01, 2.02],
-                    [7.29, 7.36, 7.37, 7.48, 7.35, 7.34],
-                    NO_DP,
-                ],
-                [
-                    [0.83, 0.83, 0.81, 0.85, 0.82, 0.81],
-                    [1.68, 1.84, 1.81, 1.58, 1.89, 1.79],
-                    [7.25, 7.26, 7.27, 7.31, 7.25, 7.22],
-                    NO_DP,
-                ],
-                [
-                    [0.55, 0.55, 0.54, 0.57, 0.54, 0.54],
-                    [1.17, 1.19, 1.17, 1.18, 1.19, 1.18],
-                    [2.36, 2.37, 2.45, 2.35, 2.38, 2.41],
-                    NO_DP,
-                ],
-            ],
         },
     ],
 };
@@ -287,6 +146,80 @@ impl Reference {
     fn file(&self, dir: &Path, code: &str, site: &Site) -> PathBuf {
         dir.join(self.case)
             .join(format!("{code}{}.txt", site.file_suffix))
+    }
+}
+
+/// The six codes' published errors (the paper's Tables IV, VI and VIII),
+/// per cent, transcribed in `tests/data/boileau2015/published_errors.csv`:
+/// one row per case, site ("" for a single vessel's midpoint), measure and
+/// quantity, the codes in the order of [`CODES`].
+pub struct PublishedErrors {
+    rows: Vec<(String, String, usize, Quantity3d, [f64; 6])>,
+}
+
+impl PublishedErrors {
+    pub const FILE: &str = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/boileau2015/published_errors.csv"
+    );
+
+    pub fn read() -> Result<Self, String> {
+        let path = Path::new(Self::FILE);
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut rows = Vec::new();
+        for (i, line) in text.lines().enumerate().skip(1) {
+            let at = |what: &str| format!("{}:{}: {what}", path.display(), i + 1);
+            let fields: Vec<&str> = line.split(',').collect();
+            let [case, site, measure, quantity, values @ ..] = fields.as_slice() else {
+                return Err(at("fewer than four fields"));
+            };
+            let measure = MEASURES
+                .iter()
+                .position(|m| m == measure)
+                .ok_or_else(|| at(&format!("unknown measure `{measure}`")))?;
+            let quantity = Quantity3d::ALL
+                .into_iter()
+                .find(|q| q.name() == *quantity)
+                .ok_or_else(|| at(&format!("unknown quantity `{quantity}`")))?;
+            let values: Vec<f64> = values
+                .iter()
+                .map(|v| v.parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|e| at(&e.to_string()))?;
+            let values = <[f64; 6]>::try_from(values)
+                .map_err(|v| at(&format!("{} codes, not {}", v.len(), CODES.len())))?;
+            rows.push((
+                case.to_string(),
+                site.to_string(),
+                measure,
+                quantity,
+                values,
+            ));
+        }
+        Ok(Self { rows })
+    }
+
+    /// The six codes' values for `measure` (an index into [`MEASURES`]) of
+    /// `quantity` at `site` of `case`.
+    pub fn get(
+        &self,
+        case: &str,
+        site: &str,
+        measure: usize,
+        quantity: Quantity3d,
+    ) -> Result<[f64; 6], String> {
+        self.rows
+            .iter()
+            .find(|r| r.0 == case && r.1 == site && r.2 == measure && r.3 == quantity)
+            .map(|r| r.4)
+            .ok_or_else(|| {
+                format!(
+                    "{}: no row for {case} {site} {} {}",
+                    Self::FILE,
+                    MEASURES[measure],
+                    quantity.name()
+                )
+            })
     }
 }
 
@@ -456,6 +389,7 @@ pub fn compare(
     mut series: impl FnMut(&Site, Quantity3d) -> (Vec<f64>, Vec<f64>),
 ) -> Result<(Vec<Line>, Vec<Aligned>), String> {
     let (period, phase) = (reference.period, reference.phase);
+    let published = PublishedErrors::read()?;
     let mut lines = Vec::new();
     let mut cycles = Vec::new();
     for site in reference.sites {
@@ -484,7 +418,7 @@ pub fn compare(
                     quantity: q,
                     site: site.name,
                     value,
-                    published: site.published[m][q as usize],
+                    published: published.get(reference.case, site.name, m, q)?,
                 });
             }
             let fvm = match &fvm {

@@ -14,16 +14,10 @@ use bloodflow1d::prelude::*;
 use bloodflow1d::solver::ProgressPrinter;
 use nalgebra::Matrix2;
 
-pub const RHO: f64 = 1.055;
-pub const LENGTH: f64 = 6.0;
-pub const RMAX: f64 = 0.18;
-pub const H: f64 = 0.06;
-pub const E: f64 = 5.02e6;
-pub const SIGMA: f64 = 0.5;
-pub const PEAK_VELOCITY: f64 = 45.0;
-pub const SAMPLES: usize = 601;
+mod table1;
+pub use table1::*;
 
-pub type PaperVessel = Vessel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
+pub const SAMPLES: usize = 601;
 
 /// The paper's "established 1D" curve: the classical model with R0(z) in the
 /// flux but *without* the geometric source (G/ρ) A ∂z√A0 (SPEC section 7).
@@ -174,7 +168,7 @@ pub fn parse(
         cases: vec![],
         models: vec![],
         gamma: 9.0,
-        nu: 0.04,
+        nu: NU,
         elements: 100,
         degree: 5,
         tolerance: f64::NAN,

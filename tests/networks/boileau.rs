@@ -7,18 +7,18 @@
 //! error measures, beside the six published 1D codes (the measures and the
 //! alignment checked first on the benchmark's own FVM results).
 
-#[path = "../../examples/common/boileau.rs"]
-mod cases;
 #[path = "../../examples/common/boileau_reference.rs"]
 mod boileau_reference;
+#[path = "../../examples/common/boileau.rs"]
+mod cases;
 
 use std::path::PathBuf;
 
 use bloodflow1d::prelude::*;
 use bloodflow1d::solver::TimeSeries;
 use bloodflow1d::solver::report::MMHG_PA;
-use cases::Case;
 use boileau_reference::{Line, Reference, SiteRecords};
+use cases::Case;
 
 /// Time and value of the pressure peak at the probe, refined by a parabola
 /// through the largest sample and its neighbours.

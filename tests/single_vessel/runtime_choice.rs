@@ -12,7 +12,7 @@ use bloodflow1d::physics::check::{check_geometry, check_wall_law};
 use bloodflow1d::physics::wall::GeometryPoint;
 use bloodflow1d::prelude::*;
 
-fn vessel() -> common::cases::StenosisVessel {
+fn vessel() -> common::cases::PaperVessel {
     common::cases::stenosis(0.5, 9.0)
 }
 
