@@ -24,6 +24,7 @@ __all__ = [
     "PowerLawProfile",
     "Fluid",
     "Vessel",
+    "Loss",
     "PeriodicSpline",
     "FourierSeries",
     "Boundary",
@@ -193,6 +194,25 @@ class Vessel:
     @property
     def geometry(self) -> Geometry: ...
 
+@final
+class Loss:
+    """A stenosis pressure loss (``loss=`` of Solver and SolverSpec)."""
+
+    @staticmethod
+    def expansion(coefficient: Optional[float] = None) -> Loss: ...
+    @staticmethod
+    def young_tsai(
+        normal_diameter: float,
+        throat_diameter: float,
+        lesion_length: float,
+        *,
+        z0: Optional[float] = None,
+        z1: Optional[float] = None,
+        keep_wall_friction: bool = False,
+    ) -> Loss: ...
+    @property
+    def name(self) -> str: ...
+
 # --- boundary -------------------------------------------------------------
 
 @final
@@ -325,6 +345,7 @@ class SolverSpec:
         inlet: Optional[Boundary] = None,
         outlet: Optional[Boundary] = None,
         initial: Optional[Initial] = None,
+        loss: Optional[Loss] = None,
     ) -> Self: ...
     def build(self) -> Solver: ...
     @property
@@ -333,6 +354,8 @@ class SolverSpec:
     def length(self) -> float: ...
     @property
     def degree(self) -> int: ...
+    @property
+    def loss(self) -> Optional[Loss]: ...
 
 @disjoint_base
 class Simulation:
@@ -396,6 +419,7 @@ class Solver(Simulation):
         inlet: Optional[Boundary] = None,
         outlet: Optional[Boundary] = None,
         initial: Optional[Initial] = None,
+        loss: Optional[Loss] = None,
     ) -> Self: ...
     @property
     def spec(self) -> SolverSpec: ...

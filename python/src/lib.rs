@@ -8,6 +8,7 @@
 
 mod boundary;
 mod errors;
+mod loss;
 mod network;
 mod observe;
 mod physics;
@@ -27,6 +28,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<physics::PowerLawProfile>()?;
     m.add_class::<physics::Fluid>()?;
     m.add_class::<physics::Vessel>()?;
+    m.add_class::<loss::Loss>()?;
     m.add_class::<boundary::PeriodicSpline>()?;
     m.add_class::<boundary::FourierSeries>()?;
     m.add_class::<boundary::Boundary>()?;

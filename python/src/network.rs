@@ -146,7 +146,7 @@ impl Network {
             net.time_stepping(TimeStepping::Multirate { max_levels: levels });
         }
         for (name, spec) in &self.vessels {
-            net.add_vessel(name.clone(), spec.builder(slots));
+            net.add_vessel(name.clone(), spec.builder(slots)?);
         }
         for j in &self.junctions {
             net.join(j.iter().copied());

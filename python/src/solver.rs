@@ -6,9 +6,9 @@ use bloodflow1d::numerics::flux::Hll;
 use bloodflow1d::numerics::newton::{NewtonReport, SteadySolver};
 use bloodflow1d::numerics::time::ShuOsherTableau;
 use bloodflow1d::numerics::well_balanced::Scheme;
-use bloodflow1d::physics::any_model::{AnyModel, ModelKind};
-use bloodflow1d::physics::closure::PowerLawProfile as RsProfile;
-use bloodflow1d::physics::wall::SqrtAreaWall;
+use bloodflow1d::physics::any_model::ModelKind;
+use bloodflow1d::physics::loss::{AnyLoss, WithLoss};
+use bloodflow1d::physics::vessel_model::VesselModel;
 use bloodflow1d::prelude::{
     InitialCondition, PeriodicCriterion, RunReport, Sample, Side, SolverBuilder, State,
 };
@@ -18,12 +18,13 @@ use pyo3::types::PyDict;
 
 use crate::boundary::{Boundary, ErrorSlot};
 use crate::errors::{IntoPy, configuration};
-use crate::physics::{DynGeometry, PyVesselType, Vessel};
+use crate::loss::Loss;
+use crate::physics::{PyVesselType, Vessel};
 use crate::simulation::{SimInner, Simulation, each_sim};
 use crate::table::Table;
 
 /// The model type behind every Python solver.
-pub type PyModel = AnyModel<f64, DynGeometry, SqrtAreaWall<f64>, RsProfile<f64>>;
+pub type PyModel = VesselModel<f64>;
 
 /// The numerical flux, chosen at run time.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -111,14 +112,22 @@ pub struct SolverSpec {
     inlet: Option<Boundary>,
     outlet: Option<Boundary>,
     initial: InitialKind,
+    loss: Option<Loss>,
 }
 
 impl SolverSpec {
     /// The builder of one solver with the local Lax-Friedrichs flux (a
     /// Python initial function takes the GIL when the builder runs it);
     /// the slots of its Python callables are added to `slots`.
-    pub fn builder(&self, slots: &mut Vec<ErrorSlot>) -> SolverBuilder<f64, PyModel> {
-        let model = self.model.build(self.vessel.clone());
+    pub fn builder(
+        &self,
+        slots: &mut Vec<ErrorSlot>,
+    ) -> Result<SolverBuilder<f64, PyModel>, Error> {
+        let loss = match &self.loss {
+            Some(l) => l.on(&self.vessel)?,
+            None => AnyLoss::None,
+        };
+        let model = WithLoss::new(self.model.build(self.vessel.clone()), loss)?;
         let mut b = SolverBuilder::new(model).degree(self.degree);
         if let Some(n) = self.elements {
             b = b.elements(n);
@@ -146,7 +155,7 @@ impl SolverSpec {
         if let Some(o) = &self.outlet {
             b = b.outlet(o.spec.boxed::<PyModel>(slots));
         }
-        match &self.initial {
+        Ok(match &self.initial {
             InitialKind::Rest => b,
             InitialKind::RestAt(p) => b.initial_condition(InitialCondition::RestAt(*p)),
             InitialKind::UniformFlow(q) => b.initial_condition(InitialCondition::UniformFlow(*q)),
@@ -169,7 +178,7 @@ impl SolverSpec {
                     })
                 })
             }
-        }
+        })
     }
 
     /// The time settings given (a network refuses them on its vessels:
@@ -196,7 +205,7 @@ impl SolverSpec {
     /// Builds one solver; the slots of its Python callables are added to
     /// `slots`.
     pub fn build_inner(&self, slots: &mut Vec<ErrorSlot>) -> Result<SimInner, Error> {
-        let b = self.builder(slots);
+        let b = self.builder(slots)?;
         Ok(match self.flux {
             Flux::Llf => SimInner::Llf(Box::new(b.build()?)),
             Flux::Hll => SimInner::Hll(Box::new(b.numerical_flux(Hll).build()?)),
@@ -210,7 +219,7 @@ impl SolverSpec {
     #[pyo3(signature = (
         vessel, *, model = "extended", elements = None, nodes = None, degree = 2,
         quadrature_points = None, cfl = None, time_step = None, time_stepper = "ssp-rk3",
-        flux = "llf", scheme = "plain", inlet = None, outlet = None, initial = None
+        flux = "llf", scheme = "plain", inlet = None, outlet = None, initial = None, loss = None
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -228,6 +237,7 @@ impl SolverSpec {
         inlet: Option<Boundary>,
         outlet: Option<Boundary>,
         initial: Option<Initial>,
+        loss: Option<Loss>,
     ) -> PyResult<Self> {
         if elements.is_some() && nodes.is_some() {
             return Err(configuration(
@@ -263,6 +273,7 @@ impl SolverSpec {
             inlet,
             outlet,
             initial: initial.map_or(InitialKind::Rest, |i| i.kind),
+            loss,
         })
     }
 
@@ -289,15 +300,23 @@ impl SolverSpec {
         self.degree
     }
 
+    /// The stenosis loss (``None`` without one).
+    #[getter]
+    fn loss(&self) -> Option<Loss> {
+        self.loss.clone()
+    }
+
     fn __repr__(&self) -> String {
         format!(
-            "SolverSpec(model={}, degree={}, elements={:?}, flux={:?}, time_stepper={}, scheme={})",
+            "SolverSpec(model={}, degree={}, elements={:?}, flux={:?}, time_stepper={}, scheme={}, \
+             loss={})",
             self.model.name(),
             self.degree,
             self.elements,
             self.flux,
             self.stepper.name,
-            self.scheme.name()
+            self.scheme.name(),
+            self.loss.as_ref().map_or("None".into(), |l| l.__repr__())
         )
     }
 }
@@ -426,7 +445,7 @@ impl Solver {
     #[new]
     #[pyo3(
         signature = (*args, **kwargs),
-        text_signature = "(vessel, *, model='extended', elements=None, nodes=None, degree=2, quadrature_points=None, cfl=None, time_step=None, time_stepper='ssp-rk3', flux='llf', scheme='plain', inlet=None, outlet=None, initial=None)"
+        text_signature = "(vessel, *, model='extended', elements=None, nodes=None, degree=2, quadrature_points=None, cfl=None, time_step=None, time_stepper='ssp-rk3', flux='llf', scheme='plain', inlet=None, outlet=None, initial=None, loss=None)"
     )]
     fn new(
         py: Python<'_>,

@@ -203,7 +203,7 @@ pub fn sweep_steady(
             &indexed,
             |&(i, spec)| {
                 let mut own = Vec::new();
-                let b = spec.builder(&mut own);
+                let b = spec.builder(&mut own)?;
                 if let Ok(mut s) = slots[i].lock() {
                     s.extend(own);
                 }
@@ -283,7 +283,7 @@ fn run_periodic_case(
 ) -> Result<PeriodicRow, Error> {
     match case {
         PeriodicCase::Vessel(spec) => {
-            let mut s = spec.builder(slots).build()?;
+            let mut s = spec.builder(slots)?.build()?;
             let l = spec.vessel.geometry.length();
             for (k, f) in fractions.iter().enumerate() {
                 s.add_probe(format!("f{k}"), f * l, 1)?;

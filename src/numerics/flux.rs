@@ -81,7 +81,7 @@ macro_rules! delegate_flux {
             fn name(&self) -> &str {
                 (**self).name()
             }
-            #[inline]
+            #[inline(always)]
             fn flux(&self, law: &L, left: &State<T>, right: &State<T>, p: &L::Point) -> (State<T>, T) {
                 (**self).flux(law, left, right, p)
             }
@@ -137,7 +137,7 @@ impl<T: Real, L: BalanceLaw<T>> NumericalFlux<T, L> for LocalLaxFriedrichs {
         "local-lax-friedrichs"
     }
 
-    #[inline]
+    #[inline(always)]
     fn flux(&self, law: &L, left: &State<T>, right: &State<T>, p: &L::Point) -> (State<T>, T) {
         let (fl, [a, b]) = law.flux_and_eigenvalues(left, p);
         let (fr, [c, d]) = law.flux_and_eigenvalues(right, p);
@@ -201,7 +201,7 @@ impl<T: Real, L: BalanceLaw<T>> NumericalFlux<T, L> for Hll {
         "hll"
     }
 
-    #[inline]
+    #[inline(always)]
     fn flux(&self, law: &L, left: &State<T>, right: &State<T>, p: &L::Point) -> (State<T>, T) {
         let [a, b] = law.eigenvalues(left, p);
         let [c, d] = law.eigenvalues(right, p);

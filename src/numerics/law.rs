@@ -147,6 +147,31 @@ pub trait BalanceLaw<T: Real> {
         }
     }
 
+    /// [`BalanceLaw::flux_and_source_batch`] on points held inside larger
+    /// records: the point of `u[i]` is `point(&p[i])`. A law that wraps
+    /// this one (a loss on a model) hands over its own points with the
+    /// accessor to this law's part, instead of copying them out; a law that
+    /// chooses its physics at run time overrides it to choose once per
+    /// batch. The default loops over [`BalanceLaw::flux_and_source`].
+    #[inline(always)]
+    fn flux_and_source_batch_in<Q>(
+        &self,
+        u: &[State<T>],
+        du: &[State<T>],
+        p: &[Q],
+        point: impl Fn(&Q) -> &Self::Point,
+        flux: &mut [State<T>],
+        source: &mut [State<T>],
+    ) where
+        Self: Sized,
+    {
+        let n = u.len();
+        let (du, p, flux, source) = (&du[..n], &p[..n], &mut flux[..n], &mut source[..n]);
+        for i in 0..n {
+            (flux[i], source[i]) = self.flux_and_source(&u[i], &du[i], point(&p[i]));
+        }
+    }
+
     /// The index of the first state of `u` that is not admissible at its
     /// point `p[i]`, if there is one. The default asks
     /// [`BalanceLaw::is_admissible`] point by point; a law may override it
@@ -154,6 +179,23 @@ pub trait BalanceLaw<T: Real> {
     #[inline(always)]
     fn first_inadmissible(&self, u: &[State<T>], p: &[Self::Point]) -> Option<usize> {
         u.iter().zip(p).position(|(u, p)| !self.is_admissible(u, p))
+    }
+
+    /// [`BalanceLaw::first_inadmissible`] on points held inside larger
+    /// records (see [`BalanceLaw::flux_and_source_batch_in`]).
+    #[inline(always)]
+    fn first_inadmissible_in<Q>(
+        &self,
+        u: &[State<T>],
+        p: &[Q],
+        point: impl Fn(&Q) -> &Self::Point,
+    ) -> Option<usize>
+    where
+        Self: Sized,
+    {
+        u.iter()
+            .zip(p)
+            .position(|(u, p)| !self.is_admissible(u, point(p)))
     }
 
     /// Flux and eigenvalues together (numerical fluxes need both at every
@@ -245,6 +287,27 @@ pub trait BalanceLaw<T: Real> {
         let (du, p, flux, source) = (&du[..n], &p[..n], &mut flux[..n], &mut source[..n]);
         for i in 0..n {
             (flux[i], source[i]) = self.equilibrium_flux_and_source(&u[i], &du[i], &p[i]);
+        }
+    }
+
+    /// [`BalanceLaw::equilibrium_flux_and_source_batch`] on points held
+    /// inside larger records (see [`BalanceLaw::flux_and_source_batch_in`]).
+    #[inline(always)]
+    fn equilibrium_flux_and_source_batch_in<Q>(
+        &self,
+        u: &[State<T>],
+        du: &[State<T>],
+        p: &[Q],
+        point: impl Fn(&Q) -> &Self::Point,
+        flux: &mut [State<T>],
+        source: &mut [State<T>],
+    ) where
+        Self: Sized,
+    {
+        let n = u.len();
+        let (du, p, flux, source) = (&du[..n], &p[..n], &mut flux[..n], &mut source[..n]);
+        for i in 0..n {
+            (flux[i], source[i]) = self.equilibrium_flux_and_source(&u[i], &du[i], point(&p[i]));
         }
     }
 

@@ -163,6 +163,75 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T> for An
         #[inline(always)] fn equilibrium_flux_and_source_batch(&self, u: &[State<T>], du: &[State<T>], p: &[Self::Point], flux: &mut [State<T>], source: &mut [State<T>]);
     }
     delegate::law_methods!(each_method);
+
+    /// The held model's batch on the records' points: one choice of model
+    /// for all points (a custom model's points one by one).
+    #[inline(always)]
+    fn flux_and_source_batch_in<Q>(
+        &self,
+        u: &[State<T>],
+        du: &[State<T>],
+        p: &[Q],
+        point: impl Fn(&Q) -> &Self::Point,
+        flux: &mut [State<T>],
+        source: &mut [State<T>],
+    ) {
+        match self {
+            AnyModel::Classical(m) => m.flux_and_source_batch_in(u, du, p, point, flux, source),
+            AnyModel::Extended(m) => m.flux_and_source_batch_in(u, du, p, point, flux, source),
+            AnyModel::Custom(m) => {
+                for (i, (u, du)) in u.iter().zip(du).enumerate() {
+                    (flux[i], source[i]) = m.flux_and_source(u, du, point(&p[i]));
+                }
+            }
+        }
+    }
+
+    /// The held model's test on the records' points (see
+    /// [`AnyModel::flux_and_source_batch_in`]).
+    #[inline(always)]
+    fn first_inadmissible_in<Q>(
+        &self,
+        u: &[State<T>],
+        p: &[Q],
+        point: impl Fn(&Q) -> &Self::Point,
+    ) -> Option<usize> {
+        match self {
+            AnyModel::Classical(m) => m.first_inadmissible_in(u, p, point),
+            AnyModel::Extended(m) => m.first_inadmissible_in(u, p, point),
+            AnyModel::Custom(m) => u
+                .iter()
+                .zip(p)
+                .position(|(u, q)| !m.is_admissible(u, point(q))),
+        }
+    }
+
+    /// The held model's batch on the records' points (see
+    /// [`AnyModel::flux_and_source_batch_in`]).
+    #[inline(always)]
+    fn equilibrium_flux_and_source_batch_in<Q>(
+        &self,
+        u: &[State<T>],
+        du: &[State<T>],
+        p: &[Q],
+        point: impl Fn(&Q) -> &Self::Point,
+        flux: &mut [State<T>],
+        source: &mut [State<T>],
+    ) {
+        match self {
+            AnyModel::Classical(m) => {
+                m.equilibrium_flux_and_source_batch_in(u, du, p, point, flux, source)
+            }
+            AnyModel::Extended(m) => {
+                m.equilibrium_flux_and_source_batch_in(u, du, p, point, flux, source)
+            }
+            AnyModel::Custom(m) => {
+                for (i, (u, du)) in u.iter().zip(du).enumerate() {
+                    (flux[i], source[i]) = m.equilibrium_flux_and_source(u, du, point(&p[i]));
+                }
+            }
+        }
+    }
 }
 
 impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> Model<T> for AnyModel<T, G, W, C> {

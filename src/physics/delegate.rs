@@ -11,15 +11,15 @@ macro_rules! law_methods {
         $with! {
             fn breakpoints(&self) -> Vec<T>;
             fn length(&self) -> T;
-            #[inline] fn flux(&self, u: &State<T>; p) -> State<T>;
+            #[inline(always)] fn flux(&self, u: &State<T>; p) -> State<T>;
             fn flux_jacobian(&self, u: &State<T>; p) -> Matrix2<T>;
             fn source_uses_gradient(&self) -> bool;
-            #[inline] fn source_gradient_matrix(&self, u: &State<T>; p) -> Matrix2<T>;
-            #[inline] fn eigenvalues(&self, u: &State<T>; p) -> [T; 2];
-            #[inline] fn flux_and_eigenvalues(&self, u: &State<T>; p) -> (State<T>, [T; 2]);
+            #[inline(always)] fn source_gradient_matrix(&self, u: &State<T>; p) -> Matrix2<T>;
+            #[inline(always)] fn eigenvalues(&self, u: &State<T>; p) -> [T; 2];
+            #[inline(always)] fn flux_and_eigenvalues(&self, u: &State<T>; p) -> (State<T>, [T; 2]);
             fn right_eigenvectors(&self, u: &State<T>; p) -> Matrix2<T>;
             fn left_eigenvectors(&self, u: &State<T>; p) -> Matrix2<T>;
-            fn is_admissible(&self, u: &State<T>; p) -> bool;
+            #[inline(always)] fn is_admissible(&self, u: &State<T>; p) -> bool;
             /// The wrapped model's family of steady states (with a loss:
             /// the loss vanishes at Q = 0, so the model's states at rest
             /// stay steady; its moving members balance the model's part
@@ -27,7 +27,7 @@ macro_rules! law_methods {
             #[inline] fn equilibrium(&self, theta: T, flow: T; p) -> Option<(State<T>, State<T>)>;
             fn equilibrium_parameter(&self, u: &State<T>; p) -> Option<T>;
             fn has_moving_equilibria(&self) -> bool;
-            #[inline] fn equilibrium_flux_and_source(&self, u: &State<T>, du: &State<T>; p) -> (State<T>, State<T>);
+            #[inline(always)] fn equilibrium_flux_and_source(&self, u: &State<T>, du: &State<T>; p) -> (State<T>, State<T>);
         }
     };
 }

@@ -543,6 +543,16 @@ macro_rules! impl_model_common {
         fn first_inadmissible(&self, u: &[State<T>], _p: &[Self::Point]) -> Option<usize> {
             common::first_inadmissible(u)
         }
+
+        #[inline(always)]
+        fn first_inadmissible_in<Q>(
+            &self,
+            u: &[State<T>],
+            _p: &[Q],
+            _point: impl Fn(&Q) -> &Self::Point,
+        ) -> Option<usize> {
+            common::first_inadmissible(u)
+        }
     };
 }
 

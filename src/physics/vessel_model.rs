@@ -31,10 +31,14 @@ pub type SharedGeometry<T> = Arc<dyn Geometry<T> + Send + Sync>;
 /// Build one with [`VesselModel::classical`], [`VesselModel::extended`] or
 /// [`VesselModel::of_kind`], and add a loss with
 /// [`VesselModel::with_loss`]. The run-time choice costs kernel time
-/// against the concrete model types: a match per call outside the model's
-/// own batches, larger point data and copies of the model's points for its
-/// batches (about twice the concrete `ExtendedModel`'s time per DOF and
-/// stage; `perf_report`'s `vessel_model_ratio`, docs/performance.md).
+/// against the concrete model types, about what [`AnyModel`]'s choice of
+/// model costs (a match per call outside the model's own batches; the
+/// batches choose once and read the model's part of the points in place,
+/// [`BalanceLaw::flux_and_source_batch_in`]): about 1.3 times the concrete
+/// `ExtendedModel`'s time per DOF and stage (`perf_report`'s
+/// `vessel_model_ratio`, docs/performance.md).
+///
+/// [`BalanceLaw::flux_and_source_batch_in`]: crate::numerics::law::BalanceLaw::flux_and_source_batch_in
 ///
 /// A network of classical vessels with one extended, stenotic vessel that
 /// carries the separation loss (cgs units, the paper's 50 % stenosis):
@@ -199,6 +203,55 @@ mod tests {
         };
         let (a, b) = ((bits(&fa), bits(&sa)), (bits(&fb), bits(&sb)));
         assert_eq!(a, b);
+    }
+
+    /// With a loss that acts, and with each choice of model (a custom one
+    /// too), the batches give bitwise the point-by-point values, and the
+    /// batch admissibility test finds the first bad state.
+    #[test]
+    fn batches_with_a_loss_are_the_pointwise_values() {
+        let custom: crate::physics::any_model::CustomModel<f64, SqrtAreaWall<f64>> =
+            Arc::new(ClassicalModel::new(vessel()));
+        let models: [VesselModel; 3] = [
+            VesselModel::classical(vessel()),
+            VesselModel::extended(vessel()),
+            WithLoss::new(AnyModel::Custom(custom), AnyLoss::None).unwrap(),
+        ];
+        for plain in models {
+            let lossy = plain
+                .with_loss(ExpansionLoss::of_closure(&vessel().closure))
+                .unwrap();
+            let (mut us, mut dus, mut ps) = (vec![], vec![], vec![]);
+            for i in 0..=60 {
+                let z = 0.1 * f64::from(i);
+                let p = lossy.point(z);
+                us.push(State::new(0.9 * lossy.reference_area(&p), 3.0 + 0.1 * z));
+                dus.push(State::new(0.01 * z, -0.2));
+                ps.push(p);
+            }
+            let n = us.len();
+            let (mut f, mut s) = (vec![State::zeros(); n], vec![State::zeros(); n]);
+            lossy.flux_and_source_batch(&us, &dus, &ps, &mut f, &mut s);
+            let mut acted = false;
+            for i in 0..n {
+                let (fi, si) = lossy.flux_and_source(&us[i], &dus[i], &ps[i]);
+                assert_eq!(
+                    [f[i][0].to_bits(), f[i][1].to_bits()],
+                    [fi[0].to_bits(), fi[1].to_bits()]
+                );
+                assert_eq!(
+                    [s[i][0].to_bits(), s[i][1].to_bits()],
+                    [si[0].to_bits(), si[1].to_bits()]
+                );
+                let model_only = lossy.model().source(&us[i], &dus[i], &ps[i].model);
+                acted |= si[1] != model_only[1];
+            }
+            assert!(acted, "{}: the loss acts somewhere", lossy.name());
+            assert_eq!(lossy.first_inadmissible(&us, &ps), None);
+            us[17][0] = -1.0;
+            us[40][0] = 0.0;
+            assert_eq!(lossy.first_inadmissible(&us, &ps), Some(17));
+        }
     }
 
     /// The separation loss adds a momentum sink behind the throat (where

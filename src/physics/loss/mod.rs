@@ -77,7 +77,7 @@ pub struct LossVessel<'a, T> {
 /// type implementing this trait.
 pub trait PressureLoss<T: Real> {
     /// The loss's data at one quadrature point, computed once at set-up.
-    type Point: Copy + core::fmt::Debug + Send + Sync;
+    type Point: Copy + core::fmt::Debug + Send + Sync + 'static;
 
     /// Short name for output ("young-tsai", "expansion", "none").
     fn name(&self) -> &str;

@@ -213,11 +213,12 @@ impl<T: Real, M: Model<T>, L: PressureLoss<T>> BalanceLaw<T> for WithLoss<M, L> 
         s[1] += self.extra(u, p);
         (f, s)
     }
-    /// The model's own batch on chunks of its points (copied out of the
-    /// combined points), so that its per-point loop stays free of run-time
-    /// choices and vectorises; then the loss, point by point, where it can
-    /// act ([`PressureLoss::acts`]).
-    #[inline]
+    /// The model's own batch on the model's part of the points (so that
+    /// its per-point loop stays free of the loss and vectorises), then the
+    /// loss, point by point, where it can act ([`PressureLoss::acts`]).
+    /// Always inlined: the DG kernel's instruction-set dispatch compiles
+    /// only what is inlined into it for the wider vectors.
+    #[inline(always)]
     fn flux_and_source_batch(
         &self,
         u: &[State<T>],
@@ -226,34 +227,74 @@ impl<T: Real, M: Model<T>, L: PressureLoss<T>> BalanceLaw<T> for WithLoss<M, L> 
         flux: &mut [State<T>],
         source: &mut [State<T>],
     ) {
-        const CHUNK: usize = 64;
+        self.flux_and_source_batch_in(u, du, p, |q| q, flux, source);
+    }
+    #[inline(always)]
+    fn flux_and_source_batch_in<Q>(
+        &self,
+        u: &[State<T>],
+        du: &[State<T>],
+        p: &[Q],
+        point: impl Fn(&Q) -> &Self::Point,
+        flux: &mut [State<T>],
+        source: &mut [State<T>],
+    ) {
         let n = u.len();
-        if n == 0 {
-            return;
-        }
-        let mut inner = [p[0].model; CHUNK];
-        let mut start = 0;
-        while start < n {
-            let end = (start + CHUNK).min(n);
-            let m = end - start;
-            for (slot, point) in inner[..m].iter_mut().zip(&p[start..end]) {
-                *slot = point.model;
-            }
-            self.model.flux_and_source_batch(
-                &u[start..end],
-                &du[start..end],
-                &inner[..m],
-                &mut flux[start..end],
-                &mut source[start..end],
-            );
-            start = end;
-        }
+        let p = &p[..n];
+        self.model
+            .flux_and_source_batch_in(u, du, p, |q| &point(q).model, flux, source);
         if !self.loss.acts() {
             return;
         }
-        for ((s, u), p) in source[..n].iter_mut().zip(u).zip(&p[..n]) {
-            s[1] += self.extra(u, p);
+        for ((s, u), q) in source[..n].iter_mut().zip(u).zip(p) {
+            s[1] += self.extra(u, point(q));
         }
+    }
+    /// The model's test on the model's part of the points.
+    #[inline(always)]
+    fn first_inadmissible(&self, u: &[State<T>], p: &[Self::Point]) -> Option<usize> {
+        self.model.first_inadmissible_in(u, p, |q| &q.model)
+    }
+    #[inline(always)]
+    fn first_inadmissible_in<Q>(
+        &self,
+        u: &[State<T>],
+        p: &[Q],
+        point: impl Fn(&Q) -> &Self::Point,
+    ) -> Option<usize> {
+        self.model.first_inadmissible_in(u, p, |q| &point(q).model)
+    }
+    /// The model's batch of its part without the loss (the members the
+    /// well-balanced scheme fits are the model's).
+    #[inline(always)]
+    fn equilibrium_flux_and_source_batch(
+        &self,
+        u: &[State<T>],
+        du: &[State<T>],
+        p: &[Self::Point],
+        flux: &mut [State<T>],
+        source: &mut [State<T>],
+    ) {
+        self.equilibrium_flux_and_source_batch_in(u, du, p, |q| q, flux, source);
+    }
+    #[inline(always)]
+    fn equilibrium_flux_and_source_batch_in<Q>(
+        &self,
+        u: &[State<T>],
+        du: &[State<T>],
+        p: &[Q],
+        point: impl Fn(&Q) -> &Self::Point,
+        flux: &mut [State<T>],
+        source: &mut [State<T>],
+    ) {
+        self.model.equilibrium_flux_and_source_batch_in(
+            u,
+            du,
+            p,
+            |q| &point(q).model,
+            flux,
+            source,
+        );
     }
 }
 
