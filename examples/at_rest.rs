@@ -36,8 +36,6 @@
 //! difference from the reference over the amplitude), and writes
 //! `DIR/pulse.csv` and `DIR/pulse.svg`.
 
-#[path = "common/cli.rs"]
-mod cli;
 mod common;
 
 use std::path::{Path, PathBuf};
@@ -45,6 +43,7 @@ use std::time::Instant;
 
 use bloodflow1d::physics::wall::Stiffness;
 use bloodflow1d::prelude::*;
+use common::cli;
 use common::{E, H, LENGTH, RHO, RMAX, SIGMA};
 use plotters::prelude::*;
 
@@ -93,16 +92,11 @@ fn parse() -> Result<Options, String> {
         pulse: false,
         out: PathBuf::from("out/at_rest"),
     };
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        let mut value = || args.next().ok_or(format!("{a} needs a value"));
-        let count = |v: String| {
-            v.parse::<usize>()
-                .map_err(|_| format!("{a}: `{v}` is not a whole number"))
-        };
+    let mut args = cli::Args::from_env();
+    while let Some(a) = args.next_flag() {
         match a.as_str() {
             "--case" => {
-                o.case = value()?;
+                o.case = args.text()?;
                 if !["23", "40", "50", "steps"].contains(&o.case.as_str()) {
                     return Err(format!(
                         "--case must be 23, 40, 50 or steps, not `{}`",
@@ -110,24 +104,19 @@ fn parse() -> Result<Options, String> {
                     ));
                 }
             }
-            "--degree" => o.degree = count(value()?)?,
-            "--elements" => o.elements = count(value()?)?,
-            "--steps" => o.steps = count(value()?)?,
-            "--scheme" => o.scheme = value()?.parse().map_err(|e: Error| e.to_string())?,
-            "--model" => o.model = value()?.parse().map_err(|e: Error| e.to_string())?,
-            "--pressure" => {
-                let v = value()?;
-                o.pressure = v
-                    .parse()
-                    .map_err(|_| format!("--pressure: `{v}` is not a number"))?;
-            }
+            "--degree" => o.degree = args.count()?,
+            "--elements" => o.elements = args.count()?,
+            "--steps" => o.steps = args.count()?,
+            "--scheme" => o.scheme = args.parsed()?,
+            "--model" => o.model = args.parsed()?,
+            "--pressure" => o.pressure = args.number()?,
             "--pulse" => o.pulse = true,
-            "--out" => o.out = PathBuf::from(value()?),
+            "--out" => o.out = PathBuf::from(args.text()?),
             "--help" | "-h" => {
                 println!("{HELP}");
                 std::process::exit(0)
             }
-            other => return Err(format!("unknown argument {other}\n\n{HELP}")),
+            _ => return Err(args.unknown()),
         }
     }
     Ok(o)
@@ -139,7 +128,7 @@ fn main() {
 
 /// The paper's stenosis of `--case`.
 fn paper_model(o: &Options) -> Result<Paper, Error> {
-    let severity = common::case_severity(&o.case, &[]);
+    let severity = common::case_severity(&o.case).expect("parse checked --case");
     let vessel = Vessel::new(
         PaperStenosis::new(LENGTH, RMAX, severity)?,
         SqrtAreaWall::thin_shell(H, E, SIGMA, RMAX, 0.0)?,

@@ -124,37 +124,32 @@ fn parse() -> Result<Options, String> {
         out: PathBuf::from("out/boileau"),
     };
     let mut given = Vec::new();
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
+    let mut args = cli::Args::from_env();
+    while let Some(a) = args.next_flag() {
         if a.starts_with("--") {
             given.push(a.clone());
         }
-        let mut value = || args.next().ok_or(format!("{a} needs a value"));
         match a.as_str() {
             "--case" => {
-                o.case = value()?;
+                o.case = args.text()?;
                 if !["pulse", "cca", "uta", "ibif"].contains(&o.case.as_str()) {
                     return Err(format!("unknown case `{}` (pulse, cca, uta, ibif)", o.case));
                 }
             }
-            "--model" => o.model = value()?.parse().map_err(|e| format!("--model: {e}"))?,
-            "--degree" => o.degree = value()?.parse().map_err(|e| format!("--degree: {e}"))?,
-            "--elements" => {
-                o.elements = Some(value()?.parse().map_err(|e| format!("--elements: {e}"))?)
-            }
-            "--cfl" => o.cfl = value()?.parse().map_err(|e| format!("--cfl: {e}"))?,
-            "--periodic" => o.measure = value()?.parse().map_err(|e| format!("--periodic: {e}"))?,
-            "--tolerance" => {
-                o.tolerance_mmhg = value()?.parse().map_err(|e| format!("--tolerance: {e}"))?
-            }
+            "--model" => o.model = args.parsed()?,
+            "--degree" => o.degree = args.count()?,
+            "--elements" => o.elements = Some(args.count()?),
+            "--cfl" => o.cfl = args.number()?,
+            "--periodic" => o.measure = args.parsed()?,
+            "--tolerance" => o.tolerance_mmhg = args.number()?,
             "--alpha-profile" => o.alpha_profile = true,
             "--from-steady" => o.from_steady = true,
             "--openbf" => o.openbf = true,
-            "--zeta" => o.zeta = Some(value()?.parse().map_err(|e| format!("--zeta: {e}"))?),
+            "--zeta" => o.zeta = Some(args.number()?),
             "--printed-pd" => o.printed_pd = true,
             "--static-pressure" => o.continuity = PressureContinuity::Static,
             "--compare-3d" => {
-                let dir = PathBuf::from(value()?);
+                let dir = PathBuf::from(args.text()?);
                 if !dir.join("cca/3D.txt").is_file() {
                     return Err(format!(
                         "--compare-3d: {} holds no cca/3D.txt (the benchmark's data folder)",
@@ -164,7 +159,7 @@ fn parse() -> Result<Options, String> {
                 o.compare = Some(dir);
             }
             "--no-compare" => o.compare = None,
-            "--out" => o.out = PathBuf::from(value()?),
+            "--out" => o.out = PathBuf::from(args.text()?),
             "--help" | "-h" => {
                 println!("{HELP}");
                 std::process::exit(0);

@@ -79,39 +79,26 @@ fn parse() -> Result<Options, String> {
         plot: None,
         out: None,
     };
-    let mut args = std::env::args().skip(1);
+    let mut args = cli::Args::from_env();
     let mut file = None;
-    while let Some(a) = args.next() {
-        let mut value = || args.next().ok_or(format!("{a} needs a value"));
+    while let Some(a) = args.next_flag() {
         match a.as_str() {
             "--model" => {
-                o.network.model = value()?.parse().map_err(|e| format!("--model: {e}"))?;
+                o.network.model = args.parsed()?;
             }
-            "--degree" => {
-                o.network.degree = value()?.parse().map_err(|e| format!("--degree: {e}"))?
-            }
-            "--element-length" => {
-                o.network.element_length = value()?
-                    .parse()
-                    .map_err(|e| format!("--element-length: {e}"))?
-            }
-            "--cfl" => o.network.cfl = value()?.parse().map_err(|e| format!("--cfl: {e}"))?,
-            "--cycles-max" => {
-                o.cycles_max = Some(value()?.parse().map_err(|e| format!("--cycles-max: {e}"))?)
-            }
-            "--tolerance" => {
-                o.tolerance = Some(value()?.parse().map_err(|e| format!("--tolerance: {e}"))?)
-            }
-            "--periodic" => o.measure = value()?.parse().map_err(|e| format!("--periodic: {e}"))?,
+            "--degree" => o.network.degree = args.count()?,
+            "--element-length" => o.network.element_length = args.number()?,
+            "--cfl" => o.network.cfl = args.number()?,
+            "--cycles-max" => o.cycles_max = Some(args.count()?),
+            "--tolerance" => o.tolerance = Some(args.number()?),
+            "--periodic" => o.measure = args.parsed()?,
             "--from-steady" => o.from_steady = true,
-            "--multirate" => {
-                o.multirate = Some(value()?.parse().map_err(|e| format!("--multirate: {e}"))?)
-            }
+            "--multirate" => o.multirate = Some(args.count()?),
             "--static-pressure" => o.network.continuity = PressureContinuity::Static,
             "--alpha-profile" => o.network.momentum = Momentum::Profile,
             "--lenient" => o.strictness = Strictness::Lenient,
-            "--plot" => o.plot = Some(value()?.split(',').map(str::to_owned).collect()),
-            "--out" => o.out = Some(PathBuf::from(value()?)),
+            "--plot" => o.plot = Some(args.text()?.split(',').map(str::to_owned).collect()),
+            "--out" => o.out = Some(PathBuf::from(args.text()?)),
             "--help" | "-h" => {
                 println!("{HELP}");
                 std::process::exit(0);

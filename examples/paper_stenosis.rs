@@ -158,8 +158,12 @@ fn plot(
     Ok(())
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let o: Options = common::parse(&["23", "40", "50"], "all", "out/paper_stenosis", &[]);
+fn main() {
+    let parse = || common::parse(&["23", "40", "50"], "all", "out/paper_stenosis", &[]);
+    common::cli::main_with(parse, run);
+}
+
+fn run(o: &Options) -> Result<(), Box<dyn std::error::Error>> {
     std::fs::create_dir_all(&o.out)?;
     eprintln!(
         "paper_stenosis: cases {:?}, models {:?}, gamma {}, nu {}, P{} on {} elements, tolerance {:e}, stenosis losses {:?}",
@@ -197,7 +201,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         break;
                     }
                     let (m, c, s, l) = &jobs[i];
-                    let r = common::steady(m, c, *s, *l, &o, &Profile(c, o.gamma, o.nu, *l));
+                    let r = common::steady(m, c, *s, *l, o, &Profile(c, o.gamma, o.nu, *l));
                     slots.lock().unwrap()[i] = Some(r);
                 }
             });

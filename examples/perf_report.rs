@@ -175,8 +175,33 @@ fn peak_rss_kib() -> Option<u64> {
     line.split_whitespace().nth(1)?.parse().ok()
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let quick = std::env::args().any(|a| a == "--quick");
+const HELP: &str = "perf_report: performance figures as key=value lines (docs/performance.md)
+
+flags:
+  --quick   the kernel timings only (skips the paper-settings, Newton and march runs)
+  --help    this text";
+
+fn parse() -> Result<bool, String> {
+    let mut quick = false;
+    let mut args = common::cli::Args::from_env();
+    while let Some(a) = args.next_flag() {
+        match a.as_str() {
+            "--quick" => quick = true,
+            "--help" | "-h" => {
+                println!("{HELP}");
+                std::process::exit(0)
+            }
+            _ => return Err(args.unknown()),
+        }
+    }
+    Ok(quick)
+}
+
+fn main() {
+    common::cli::main_with(parse, |&quick| report(quick));
+}
+
+fn report(quick: bool) -> Result<(), Box<dyn std::error::Error>> {
     println!(
         "ns_per_dof_stage={:.2}",
         ns_per_dof_stage(1000, Kernel::new(2))?

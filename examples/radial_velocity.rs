@@ -421,15 +421,22 @@ fn profiles_plot(
     Ok(())
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let o = common::parse(&["50"], "extended", "out/radial_velocity", &FLAGS);
-    let method: ReconstructionMethod = match o.extra.get("reconstruction") {
-        Some(name) => name.parse().unwrap_or_else(|e| {
-            eprintln!("{e}");
-            common::usage(&FLAGS)
-        }),
-        None => ReconstructionMethod::Kinematic,
+fn main() {
+    let parse = || {
+        let o = common::parse(&["50"], "extended", "out/radial_velocity", &FLAGS)?;
+        let method: ReconstructionMethod = match o.extra.get("reconstruction") {
+            Some(name) => name.parse().map_err(|e| format!("--reconstruction: {e}"))?,
+            None => ReconstructionMethod::Kinematic,
+        };
+        Ok((o, method))
     };
+    common::cli::main_with(parse, |(o, method)| run(o, *method));
+}
+
+fn run(
+    o: &common::Options,
+    method: ReconstructionMethod,
+) -> Result<(), Box<dyn std::error::Error>> {
     let fsi3d: Option<PathBuf> = match o.extra.get("fsi3d") {
         Some(p) => Some(PathBuf::from(p)),
         None => Some(PathBuf::from(DEFAULT_FSI3D)).filter(|p| p.exists()),
@@ -462,7 +469,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 nu: o.nu,
                 method,
             };
-            let out = common::steady(model, case, *severity, loss, &o, &recon)?;
+            let out = common::steady(model, case, *severity, loss, o, &recon)?;
             let tag = |key: &str| {
                 if several {
                     let loss = common::with_loss("", loss, "_").replace('-', "_");

@@ -71,31 +71,23 @@ fn parse() -> Result<Options, String> {
         compare: None,
         out: PathBuf::from("out/sweep"),
     };
-    let mut args = std::env::args().skip(1);
-    let count = |flag: &str, v: Option<String>| -> Result<usize, String> {
-        let v = v.ok_or_else(|| format!("{flag} needs a value"))?;
-        v.parse()
-            .map_err(|_| format!("{flag}: `{v}` is not a non-negative integer"))
-    };
-    while let Some(a) = args.next() {
+    let mut args = cli::Args::from_env();
+    while let Some(a) = args.next_flag() {
         match a.as_str() {
-            "--cases" => o.cases = count(&a, args.next())?,
-            "--threads" => o.threads = Some(count(&a, args.next())?),
-            "--degree" => o.degree = count(&a, args.next())?,
-            "--elements" => o.elements = count(&a, args.next())?,
-            "--model" => {
-                let v = args.next().ok_or("--model needs a value")?;
-                o.model = v.parse().map_err(|e: Error| e.to_string())?;
-            }
+            "--cases" => o.cases = args.count()?,
+            "--threads" => o.threads = Some(args.count()?),
+            "--degree" => o.degree = args.count()?,
+            "--elements" => o.elements = args.count()?,
+            "--model" => o.model = args.parsed()?,
             "--no-warm-start" => o.warm_start = false,
             "--no-reuse" => o.reuse = false,
-            "--compare" => o.compare = Some(count(&a, args.next())?),
-            "--out" => o.out = PathBuf::from(args.next().ok_or("--out needs a value")?),
+            "--compare" => o.compare = Some(args.count()?),
+            "--out" => o.out = PathBuf::from(args.text()?),
             "--help" | "-h" => {
                 println!("{HELP}");
                 std::process::exit(0)
             }
-            other => return Err(format!("unknown flag `{other}`\n\n{HELP}")),
+            _ => return Err(args.unknown()),
         }
     }
     if o.cases == 0 || o.compare == Some(0) || o.threads == Some(0) {

@@ -23,6 +23,8 @@
 //! correlation), `mesh_change=` (the largest relative change of a drop when
 //! the mesh is halved) and `wall_s=`.
 
+#[path = "common/cli.rs"]
+mod cli;
 #[path = "common/legend.rs"]
 mod legend;
 
@@ -73,25 +75,20 @@ fn parse() -> Result<Options, String> {
         lesion_length: 2.0 * D0,
         out: PathBuf::from("out/young_tsai"),
     };
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        let mut value = || args.next().ok_or(format!("{a} needs a value"));
-        let number = |v: String| {
-            v.parse::<f64>()
-                .map_err(|_| format!("{a}: `{v}` is not a number"))
-        };
+    let mut args = cli::Args::from_env();
+    while let Some(a) = args.next_flag() {
         match a.as_str() {
-            "--elements" => o.elements = number(value()?)? as usize,
-            "--degree" => o.degree = number(value()?)? as usize,
-            "--gamma" => o.gamma = number(value()?)?,
-            "--coefficient" => o.coefficient = Some(number(value()?)?),
-            "--lesion-length" => o.lesion_length = number(value()?)?,
-            "--out" => o.out = PathBuf::from(value()?),
+            "--elements" => o.elements = args.count()?,
+            "--degree" => o.degree = args.count()?,
+            "--gamma" => o.gamma = args.number()?,
+            "--coefficient" => o.coefficient = Some(args.number()?),
+            "--lesion-length" => o.lesion_length = args.number()?,
+            "--out" => o.out = PathBuf::from(args.text()?),
             "--help" | "-h" => {
                 println!("{HELP}");
                 std::process::exit(0)
             }
-            other => return Err(format!("unknown argument {other}\n\n{HELP}")),
+            _ => return Err(args.unknown()),
         }
     }
     Ok(o)
@@ -281,11 +278,11 @@ fn plot(rows: &[Row], o: &Options) -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let o = parse().unwrap_or_else(|e| {
-        eprintln!("{e}");
-        std::process::exit(2)
-    });
+fn main() {
+    cli::main_with(parse, run);
+}
+
+fn run(o: &Options) -> Result<(), Box<dyn std::error::Error>> {
     std::fs::create_dir_all(&o.out)?;
     let start = Instant::now();
     let mut rows = Vec::new();
@@ -296,11 +293,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     for &ar in &AREA_REDUCTIONS {
         for &re in &REYNOLDS {
-            let plain = model_drop(ar, re, false, o.elements, &o)?;
-            let expansion = model_drop(ar, re, true, o.elements, &o)?;
-            let finer = model_drop(ar, re, true, 2 * o.elements, &o)?;
+            let plain = model_drop(ar, re, false, o.elements, o)?;
+            let expansion = model_drop(ar, re, true, o.elements, o)?;
+            let finer = model_drop(ar, re, true, 2 * o.elements, o)?;
             mesh_change = mesh_change.max((finer / expansion - 1.0).abs());
-            let c = correlation(ar, re, &o);
+            let c = correlation(ar, re, o);
             eprintln!(
                 "{:>4} {:>6} {:>12.4} {:>12.4} {:>12.4} {:>8.3} {:>8.3}",
                 ar,
@@ -331,7 +328,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     std::fs::write(o.out.join("young_tsai.csv"), csv)?;
-    plot(&rows, &o)?;
+    plot(&rows, o)?;
     println!("mesh_change={mesh_change:.2e}");
     println!("wall_s={:.3}", start.elapsed().as_secs_f64());
     eprintln!("wrote {}", o.out.display());

@@ -14,6 +14,7 @@ use bloodflow1d::prelude::*;
 use bloodflow1d::solver::ProgressPrinter;
 use nalgebra::Matrix2;
 
+pub mod cli;
 mod table1;
 pub use table1::*;
 
@@ -149,11 +150,6 @@ fn usage_text(extra: &[Flag]) -> String {
     s
 }
 
-pub fn usage(extra: &[Flag]) -> ! {
-    eprintln!("{}", usage_text(extra));
-    std::process::exit(2)
-}
-
 /// Parses the flags shared by the examples and the example's own `extra`
 /// flags; `cases`, `model` and `out` are the defaults when the flags are
 /// absent.
@@ -162,7 +158,7 @@ pub fn parse(
     default_model: &str,
     default_out: &str,
     extra: &[Flag],
-) -> Options {
+) -> Result<Options, String> {
     let mut o = Options {
         extra: Default::default(),
         cases: vec![],
@@ -178,51 +174,43 @@ pub fn parse(
     };
     let mut quick = false;
     let mut model = default_model.to_string();
-    let mut args = std::env::args().skip(1);
-    let num = |v: Option<String>, name: &str| -> f64 {
-        v.and_then(|s| s.parse().ok()).unwrap_or_else(|| {
-            eprintln!("--{name} needs a number");
-            usage(extra)
-        })
-    };
-    while let Some(a) = args.next() {
+    let mut args = cli::Args::from_env();
+    while let Some(a) = args.next_flag() {
         match a.as_str() {
             "--case" => {
-                let c = args.next().unwrap_or_else(|| usage(extra));
-                o.cases.push((c.clone(), case_severity(&c, extra)));
+                let c = args.text()?;
+                o.cases.push((c.clone(), named_case(&c)?));
             }
             "--severity" => {
-                let s = num(args.next(), "severity");
+                let s = args.number()?;
                 o.cases.push((format!("s{s}"), s));
             }
-            "--model" => model = args.next().unwrap_or_else(|| usage(extra)),
-            "--gamma" => o.gamma = num(args.next(), "gamma"),
-            "--nu" => o.nu = num(args.next(), "nu"),
-            "--elements" => o.elements = num(args.next(), "elements") as usize,
-            "--degree" => o.degree = num(args.next(), "degree") as usize,
-            "--tolerance" => o.tolerance = num(args.next(), "tolerance"),
+            "--model" => model = args.text()?,
+            "--gamma" => o.gamma = args.number()?,
+            "--nu" => o.nu = args.number()?,
+            "--elements" => o.elements = args.count()?,
+            "--degree" => o.degree = args.count()?,
+            "--tolerance" => o.tolerance = args.number()?,
             "--method" => {
-                o.method = match args.next().as_deref() {
-                    Some("newton") => Method::Newton,
-                    Some("march") => Method::March,
-                    _ => {
-                        eprintln!("--method must be newton or march");
-                        usage(extra)
+                o.method = match args.text()?.as_str() {
+                    "newton" => Method::Newton,
+                    "march" => Method::March,
+                    other => {
+                        return Err(format!("--method must be newton or march, not `{other}`"));
                     }
                 }
             }
             "--stenosis-loss" => {
-                let v = args.next();
-                if v.as_deref() == Some("all") {
-                    o.losses = LossKind::ALL.to_vec();
-                    continue;
-                }
-                o.losses = vec![v.and_then(|v| v.parse().ok()).unwrap_or_else(|| {
-                    eprintln!("--stenosis-loss must be none, young-tsai, expansion or all");
-                    usage(extra)
-                })];
+                o.losses = match args.text()?.as_str() {
+                    "all" => LossKind::ALL.to_vec(),
+                    v => vec![v.parse().map_err(|_| {
+                        format!(
+                            "--stenosis-loss must be none, young-tsai, expansion or all, not `{v}`"
+                        )
+                    })?],
+                };
             }
-            "--out" => o.out = PathBuf::from(args.next().unwrap_or_else(|| usage(extra))),
+            "--out" => o.out = PathBuf::from(args.text()?),
             "--quick" => quick = true,
             "--help" | "-h" => {
                 println!("{}", usage_text(extra));
@@ -230,27 +218,28 @@ pub fn parse(
             }
             other => match extra.iter().find(|f| other == format!("--{}", f.0)) {
                 Some((name, _, _)) => {
-                    let v = args.next().unwrap_or_else(|| usage(extra));
+                    let v = args.text()?;
                     o.extra.insert(name.to_string(), v);
                 }
-                None => {
-                    eprintln!("unknown argument {other}");
-                    usage(extra)
-                }
+                None => return Err(args.unknown()),
             },
         }
     }
     if o.cases.is_empty() {
-        o.cases = default_cases
-            .iter()
-            .map(|c| (c.to_string(), case_severity(c, extra)))
-            .collect();
+        for c in default_cases {
+            o.cases.push((c.to_string(), named_case(c)?));
+        }
     }
     o.models = match model.as_str() {
         "both" => vec!["classical".into(), "extended".into()],
         "all" => vec!["classical".into(), "extended".into(), "established".into()],
         "classical" | "extended" | "extended-consistent" | "established" => vec![model],
-        _ => usage(extra),
+        other => {
+            return Err(format!(
+                "--model must be classical, extended, extended-consistent, established, both \
+                 or all, not `{other}`"
+            ));
+        }
     };
     if o.tolerance.is_nan() {
         // residual (relative change per second) at which a run counts as steady
@@ -270,20 +259,21 @@ pub fn parse(
             "--quick: coarse mesh (and for marching a loose tolerance); results are NOT converged"
         );
     }
-    o
+    Ok(o)
 }
 
 /// Severity of the paper's named cases ("23" means Rmin = 0.1394 cm).
-pub fn case_severity(case: &str, extra: &[Flag]) -> f64 {
+pub fn case_severity(case: &str) -> Option<f64> {
     match case {
-        "23" => 1.0 - 0.1394 / RMAX,
-        "40" => 0.40,
-        "50" => 0.50,
-        _ => {
-            eprintln!("--case must be 23, 40 or 50");
-            usage(extra)
-        }
+        "23" => Some(1.0 - 0.1394 / RMAX),
+        "40" => Some(0.40),
+        "50" => Some(0.50),
+        _ => None,
     }
+}
+
+fn named_case(case: &str) -> Result<f64, String> {
+    case_severity(case).ok_or_else(|| format!("--case must be 23, 40 or 50, not `{case}`"))
 }
 
 pub fn vessel(severity: f64, o: &Options) -> Result<PaperVessel, Error> {

@@ -1,5 +1,6 @@
 //! Integration tests of one vessel: convergence, well-balanced schemes,
-//! steady states, radial reconstruction, errors and invariants. One test
+//! steady states, radial reconstruction, errors and invariants (and the
+//! examples' flag parsing). One test
 //! crate instead of one per file: every file here would otherwise link the
 //! library and instantiate its generic solver again.
 //!
@@ -10,6 +11,7 @@
 mod common;
 
 mod breakpoints;
+mod cli_flags;
 mod errors;
 mod instruction_set;
 mod low_order;
