@@ -166,6 +166,13 @@ impl PublishedErrors {
     pub fn read() -> Result<Self, String> {
         let path = Path::new(Self::FILE);
         let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let header = format!("case,site,measure,quantity,{}", CODES.join(","));
+        if text.lines().next() != Some(header.as_str()) {
+            return Err(format!(
+                "{}: the first line is not `{header}`",
+                path.display()
+            ));
+        }
         let mut rows = Vec::new();
         for (i, line) in text.lines().enumerate().skip(1) {
             let at = |what: &str| format!("{}:{}: {what}", path.display(), i + 1);

@@ -62,8 +62,9 @@ impl<I: Iterator<Item = String>> Args<I> {
             .ok_or_else(|| format!("{} needs a value", self.flag))
     }
 
-    /// The current flag's value as a count (0, 1, 2, ...): a sign, a
-    /// fraction or an exponent is refused, not rounded or wrapped.
+    /// The current flag's value as a count (0, 1, 2, ...; a leading `+`
+    /// is allowed): a minus sign, a fraction, an exponent or a count above
+    /// `usize::MAX` is refused, not rounded or wrapped.
     pub fn count(&mut self) -> Result<usize, String> {
         let v = self.text()?;
         v.parse::<usize>().map_err(|e| match e.kind() {

@@ -326,7 +326,7 @@ class SolverSpec:
     Model: "classical", "extended" (default) or "extended-consistent"; flux
     "llf" or "hll"; time_stepper "ssp-rk3", "ssp-rk2", "rk4" or
     "forward-euler"; scheme "plain", "well-balanced" or
-    "well-balanced-moving"."""
+    "well-balanced-moving"; loss a Loss or None."""
 
     def __new__(
         cls,

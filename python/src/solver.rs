@@ -94,7 +94,8 @@ impl Initial {
 /// (the input of ``sweep_steady``). ``build()`` makes the ``Solver``.
 ///
 /// Defaults are the Rust builder's: P2 on 100 uniform elements, local
-/// Lax-Friedrichs flux, SSP-RK3 at CFL 0.5, the plain scheme, at rest.
+/// Lax-Friedrichs flux, SSP-RK3 at CFL 0.5, the plain scheme, at rest, no
+/// stenosis loss (``loss=``, a ``Loss``).
 #[pyclass(frozen, from_py_object, module = "bloodflow1d")]
 #[derive(Clone)]
 pub struct SolverSpec {

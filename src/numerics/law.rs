@@ -150,9 +150,12 @@ pub trait BalanceLaw<T: Real> {
     /// [`BalanceLaw::flux_and_source_batch`] on points held inside larger
     /// records: the point of `u[i]` is `point(&p[i])`. A law that wraps
     /// this one (a loss on a model) hands over its own points with the
-    /// accessor to this law's part, instead of copying them out; a law that
-    /// chooses its physics at run time overrides it to choose once per
-    /// batch. The default loops over [`BalanceLaw::flux_and_source`].
+    /// accessor to this law's part. The default copies the points out in
+    /// chunks and calls [`BalanceLaw::flux_and_source_batch`], so that a
+    /// law's own batch is used; a law whose batch is the point-by-point
+    /// loop overrides it to read the points in place (the shipped models
+    /// do), and a law that chooses its physics at run time to choose once
+    /// per batch.
     #[inline(always)]
     fn flux_and_source_batch_in<Q>(
         &self,
@@ -165,11 +168,10 @@ pub trait BalanceLaw<T: Real> {
     ) where
         Self: Sized,
     {
-        let n = u.len();
-        let (du, p, flux, source) = (&du[..n], &p[..n], &mut flux[..n], &mut source[..n]);
-        for i in 0..n {
-            (flux[i], source[i]) = self.flux_and_source(&u[i], &du[i], point(&p[i]));
-        }
+        in_chunks(&p[..u.len()], point, |r, points| {
+            let (f, s) = (&mut flux[r.clone()], &mut source[r.clone()]);
+            self.flux_and_source_batch(&u[r.clone()], &du[r], points, f, s);
+        });
     }
 
     /// The index of the first state of `u` that is not admissible at its
@@ -182,7 +184,8 @@ pub trait BalanceLaw<T: Real> {
     }
 
     /// [`BalanceLaw::first_inadmissible`] on points held inside larger
-    /// records (see [`BalanceLaw::flux_and_source_batch_in`]).
+    /// records (see [`BalanceLaw::flux_and_source_batch_in`]); by default
+    /// [`BalanceLaw::first_inadmissible`] on chunks of copied points.
     #[inline(always)]
     fn first_inadmissible_in<Q>(
         &self,
@@ -193,9 +196,15 @@ pub trait BalanceLaw<T: Real> {
     where
         Self: Sized,
     {
-        u.iter()
-            .zip(p)
-            .position(|(u, p)| !self.is_admissible(u, point(p)))
+        let mut first = None;
+        in_chunks(&p[..u.len()], point, |r, points| {
+            if first.is_none() {
+                first = self
+                    .first_inadmissible(&u[r.clone()], points)
+                    .map(|i| r.start + i);
+            }
+        });
+        first
     }
 
     /// Flux and eigenvalues together (numerical fluxes need both at every
@@ -291,7 +300,8 @@ pub trait BalanceLaw<T: Real> {
     }
 
     /// [`BalanceLaw::equilibrium_flux_and_source_batch`] on points held
-    /// inside larger records (see [`BalanceLaw::flux_and_source_batch_in`]).
+    /// inside larger records (see [`BalanceLaw::flux_and_source_batch_in`]);
+    /// by default the law's batch on chunks of copied points.
     #[inline(always)]
     fn equilibrium_flux_and_source_batch_in<Q>(
         &self,
@@ -304,14 +314,55 @@ pub trait BalanceLaw<T: Real> {
     ) where
         Self: Sized,
     {
-        let n = u.len();
-        let (du, p, flux, source) = (&du[..n], &p[..n], &mut flux[..n], &mut source[..n]);
-        for i in 0..n {
-            (flux[i], source[i]) = self.equilibrium_flux_and_source(&u[i], &du[i], point(&p[i]));
-        }
+        in_chunks(&p[..u.len()], point, |r, points| {
+            let (f, s) = (&mut flux[r.clone()], &mut source[r.clone()]);
+            self.equilibrium_flux_and_source_batch(&u[r.clone()], &du[r], points, f, s);
+        });
     }
 
     /// Whether `u` lies in the admissible set (finite, and whatever the law
     /// requires, e.g. positive area).
     fn is_admissible(&self, u: &State<T>, p: &Self::Point) -> bool;
+}
+
+/// `f(range, points)` over consecutive chunks of `p`, with the chunk's
+/// points copied out of the records by `point` (the defaults of the `_in`
+/// batch methods).
+#[inline(always)]
+pub(crate) fn in_chunks<Q, P: Copy>(
+    p: &[Q],
+    point: impl Fn(&Q) -> &P,
+    mut f: impl FnMut(core::ops::Range<usize>, &[P]),
+) {
+    const CHUNK: usize = 64;
+    let Some(first) = p.first() else {
+        return;
+    };
+    let mut buffer = [*point(first); CHUNK];
+    for (k, records) in p.chunks(CHUNK).enumerate() {
+        for (slot, q) in buffer.iter_mut().zip(records) {
+            *slot = *point(q);
+        }
+        let start = k * CHUNK;
+        f(start..start + records.len(), &buffer[..records.len()]);
+    }
+}
+
+/// The point-by-point flux and source of `law` on points held inside larger
+/// records: the `_in` batch of a law whose batch is the default loop
+/// (reads the points in place).
+#[inline(always)]
+pub(crate) fn pointwise_batch_in<T: Real, Q>(
+    u: &[State<T>],
+    du: &[State<T>],
+    p: &[Q],
+    mut at: impl FnMut(&State<T>, &State<T>, &Q) -> (State<T>, State<T>),
+    flux: &mut [State<T>],
+    source: &mut [State<T>],
+) {
+    let n = u.len();
+    let (du, p, flux, source) = (&du[..n], &p[..n], &mut flux[..n], &mut source[..n]);
+    for i in 0..n {
+        (flux[i], source[i]) = at(&u[i], &du[i], &p[i]);
+    }
 }

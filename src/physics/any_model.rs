@@ -13,7 +13,7 @@ use nalgebra::Matrix2;
 
 use crate::Real;
 use crate::error::Error;
-use crate::numerics::law::{BalanceLaw, State};
+use crate::numerics::law::{BalanceLaw, State, in_chunks};
 use crate::physics::closure::Closure;
 use crate::physics::delegate;
 use crate::physics::geometry::Geometry;
@@ -165,7 +165,8 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T> for An
     delegate::law_methods!(each_method);
 
     /// The held model's batch on the records' points: one choice of model
-    /// for all points (a custom model's points one by one).
+    /// for all points (a custom model's own batch on chunks of copied
+    /// points).
     #[inline(always)]
     fn flux_and_source_batch_in<Q>(
         &self,
@@ -179,11 +180,10 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T> for An
         match self {
             AnyModel::Classical(m) => m.flux_and_source_batch_in(u, du, p, point, flux, source),
             AnyModel::Extended(m) => m.flux_and_source_batch_in(u, du, p, point, flux, source),
-            AnyModel::Custom(m) => {
-                for (i, (u, du)) in u.iter().zip(du).enumerate() {
-                    (flux[i], source[i]) = m.flux_and_source(u, du, point(&p[i]));
-                }
-            }
+            AnyModel::Custom(m) => in_chunks(&p[..u.len()], point, |r, points| {
+                let (f, s) = (&mut flux[r.clone()], &mut source[r.clone()]);
+                m.flux_and_source_batch(&u[r.clone()], &du[r], points, f, s);
+            }),
         }
     }
 
@@ -199,10 +199,17 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T> for An
         match self {
             AnyModel::Classical(m) => m.first_inadmissible_in(u, p, point),
             AnyModel::Extended(m) => m.first_inadmissible_in(u, p, point),
-            AnyModel::Custom(m) => u
-                .iter()
-                .zip(p)
-                .position(|(u, q)| !m.is_admissible(u, point(q))),
+            AnyModel::Custom(m) => {
+                let mut first = None;
+                in_chunks(&p[..u.len()], point, |r, points| {
+                    if first.is_none() {
+                        first = m
+                            .first_inadmissible(&u[r.clone()], points)
+                            .map(|i| r.start + i);
+                    }
+                });
+                first
+            }
         }
     }
 
@@ -225,11 +232,10 @@ impl<T: Real, G: Geometry<T>, W: WallLaw<T>, C: Closure<T>> BalanceLaw<T> for An
             AnyModel::Extended(m) => {
                 m.equilibrium_flux_and_source_batch_in(u, du, p, point, flux, source)
             }
-            AnyModel::Custom(m) => {
-                for (i, (u, du)) in u.iter().zip(du).enumerate() {
-                    (flux[i], source[i]) = m.equilibrium_flux_and_source(u, du, point(&p[i]));
-                }
-            }
+            AnyModel::Custom(m) => in_chunks(&p[..u.len()], point, |r, points| {
+                let (f, s) = (&mut flux[r.clone()], &mut source[r.clone()]);
+                m.equilibrium_flux_and_source_batch(&u[r.clone()], &du[r], points, f, s);
+            }),
         }
     }
 }

@@ -20,7 +20,7 @@
 //! c^2 = (A/ρ) ∂p1/∂A. With constant R0 the two models coincide exactly.
 
 use crate::Real;
-use crate::numerics::law::{BalanceLaw, State};
+use crate::numerics::law::{BalanceLaw, State, pointwise_batch_in};
 use crate::physics::closure::Closure;
 use crate::physics::geometry::Geometry;
 use crate::physics::vessel::{Vessel, VesselPoint};
@@ -552,6 +552,38 @@ macro_rules! impl_model_common {
             _point: impl Fn(&Q) -> &Self::Point,
         ) -> Option<usize> {
             common::first_inadmissible(u)
+        }
+
+        /// The point-by-point loop on the records' points, in place.
+        #[inline(always)]
+        fn flux_and_source_batch_in<Q>(
+            &self,
+            u: &[State<T>],
+            du: &[State<T>],
+            p: &[Q],
+            point: impl Fn(&Q) -> &Self::Point,
+            flux: &mut [State<T>],
+            source: &mut [State<T>],
+        ) {
+            let at = |u: &State<T>, du: &State<T>, q: &Q| self.flux_and_source(u, du, point(q));
+            pointwise_batch_in(u, du, p, at, flux, source);
+        }
+
+        /// The point-by-point loop on the records' points, in place.
+        #[inline(always)]
+        fn equilibrium_flux_and_source_batch_in<Q>(
+            &self,
+            u: &[State<T>],
+            du: &[State<T>],
+            p: &[Q],
+            point: impl Fn(&Q) -> &Self::Point,
+            flux: &mut [State<T>],
+            source: &mut [State<T>],
+        ) {
+            let at = |u: &State<T>, du: &State<T>, q: &Q| {
+                self.equilibrium_flux_and_source(u, du, point(q))
+            };
+            pointwise_batch_in(u, du, p, at, flux, source);
         }
     };
 }

@@ -159,8 +159,9 @@ mod tests {
     use crate::numerics::law::{BalanceLaw, State};
     use crate::physics::fluid::Fluid;
     use crate::physics::geometry::PaperStenosis;
-    use crate::physics::loss::PressureLoss;
+    use crate::physics::loss::{PressureLoss, YoungTsai};
     use crate::physics::model::Model;
+    use nalgebra::Matrix2;
 
     fn vessel() -> Vessel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>> {
         Vessel::new(
@@ -252,6 +253,119 @@ mod tests {
             us[40][0] = 0.0;
             assert_eq!(lossy.first_inadmissible(&us, &ps), Some(17));
         }
+    }
+
+    type Inner = ClassicalModel<f64, PaperStenosis<f64>, SqrtAreaWall<f64>, PowerLawProfile<f64>>;
+
+    /// The scalar of the delegation lists (`delegate::law_methods!`).
+    type T = f64;
+
+    /// A user model whose own batch differs from its pointwise values by a
+    /// marker (so a test sees which one ran).
+    struct Marked(Inner);
+
+    const MARK: f64 = 1e6;
+
+    macro_rules! via_inner {
+        ($($(#[$attr:meta])* fn $name:ident(&self $(, $arg:ident: $ty:ty)* $(; $p:ident)?) $(-> $ret:ty)?;)*) => {
+            $(fn $name(&self $(, $arg: $ty)* $(, $p: &Self::Point)?) $(-> $ret)? {
+                self.0.$name($($arg,)* $($p)?)
+            })*
+        };
+    }
+
+    impl BalanceLaw<f64> for Marked {
+        type Point = <Inner as BalanceLaw<f64>>::Point;
+        fn point(&self, z: f64) -> Self::Point {
+            self.0.point(z)
+        }
+        fn source(&self, u: &State<f64>, du: &State<f64>, p: &Self::Point) -> State<f64> {
+            self.0.source(u, du, p)
+        }
+        crate::physics::delegate::law_methods!(via_inner);
+        fn flux_and_source_batch(
+            &self,
+            u: &[State<f64>],
+            du: &[State<f64>],
+            p: &[Self::Point],
+            flux: &mut [State<f64>],
+            source: &mut [State<f64>],
+        ) {
+            for i in 0..u.len() {
+                (flux[i], source[i]) = self.0.flux_and_source(&u[i], &du[i], &p[i]);
+                source[i][0] += MARK;
+            }
+        }
+    }
+
+    impl Model<f64> for Marked {
+        crate::physics::delegate::model_methods!(via_inner);
+        fn wall_friction(&self, u: &State<f64>, p: &Self::Point) -> Option<(f64, [f64; 2])> {
+            self.0.wall_friction(u, p)
+        }
+    }
+
+    /// Inside a loss wrapper a user model's own batch still runs (on
+    /// copied chunks of its points, more than one chunk here).
+    #[test]
+    fn a_user_models_own_batch_runs_inside_the_loss_wrapper() {
+        let lossy = WithLoss::new(Marked(ClassicalModel::new(vessel())), AnyLoss::None).unwrap();
+        let n = 150;
+        let p: Vec<_> = (0..n)
+            .map(|i| lossy.point(6.0 * i as f64 / n as f64))
+            .collect();
+        let u: Vec<_> = p
+            .iter()
+            .map(|p| State::new(lossy.reference_area(p), 2.0))
+            .collect();
+        let du = vec![State::zeros(); n];
+        let (mut f, mut s) = (vec![State::zeros(); n], vec![State::zeros(); n]);
+        lossy.flux_and_source_batch(&u, &du, &p, &mut f, &mut s);
+        for i in 0..n {
+            let (_, si) = lossy.flux_and_source(&u[i], &du[i], &p[i]);
+            assert_eq!(s[i][0], si[0] + MARK, "point {i}");
+            assert_eq!(s[i][1], si[1], "point {i}");
+        }
+    }
+
+    /// A Young–Tsai loss over part of the vessel that replaces the wall
+    /// friction there: the batch is the pointwise values, the equilibrium
+    /// batch the model's own (without the loss).
+    #[test]
+    fn a_friction_replacing_loss_and_the_equilibrium_batch() {
+        let model: VesselModel = VesselModel::classical(vessel());
+        let lesion = SegmentLoss::new(YoungTsai::new(0.36, 0.18, 2.0).unwrap(), &vessel().fluid)
+            .over(2.0, 4.0)
+            .unwrap();
+        let lossy = model.with_loss(lesion).unwrap();
+        let n = 121;
+        let p: Vec<_> = (0..n).map(|i| lossy.point(0.05 * i as f64)).collect();
+        let u: Vec<_> = p
+            .iter()
+            .map(|p| State::new(0.95 * lossy.reference_area(p), 2.5))
+            .collect();
+        let du = vec![State::new(0.003, 0.0); n];
+        let (mut f, mut s) = (vec![State::zeros(); n], vec![State::zeros(); n]);
+        lossy.flux_and_source_batch(&u, &du, &p, &mut f, &mut s);
+        let (mut ef, mut es) = (vec![State::zeros(); n], vec![State::zeros(); n]);
+        lossy.equilibrium_flux_and_source_batch(&u, &du, &p, &mut ef, &mut es);
+        let mut replaced = 0;
+        for i in 0..n {
+            let (fi, si) = lossy.flux_and_source(&u[i], &du[i], &p[i]);
+            assert_eq!((f[i], s[i]), (fi, si), "point {i}");
+            let (efi, esi) = lossy
+                .model()
+                .equilibrium_flux_and_source(&u[i], &du[i], &p[i].model);
+            assert_eq!((ef[i], es[i]), (efi, esi), "point {i}");
+            if lossy.wall_friction(&u[i], &p[i]) == Some((0.0, [0.0; 2])) {
+                replaced += 1;
+                assert_ne!(si, lossy.model().source(&u[i], &du[i], &p[i].model));
+            }
+        }
+        // every point in [2, 4], the loss's range, and none outside
+        let inside = (0..n).filter(|&i| (2.0..=4.0).contains(&(0.05 * i as f64)));
+        assert_eq!(replaced, inside.count());
+        assert!(replaced >= 39);
     }
 
     /// The separation loss adds a momentum sink behind the throat (where

@@ -674,9 +674,10 @@ proptest! {
     }
 }
 
-/// `WithLoss` evaluates the model's batch on chunks of its points: the
+/// `WithLoss` evaluates the model's batch on its part of the points: the
 /// batch equals the point-by-point flux and source (over more points than
-/// one chunk), with and without a loss, for a run-time model.
+/// one chunk of copied points), with and without a loss, for a run-time
+/// model.
 #[test]
 fn the_lossy_batch_equals_the_pointwise_evaluation() {
     let vessel = paper_vessel(0.5, 1.0);
