@@ -140,11 +140,8 @@ pub trait BalanceLaw<T: Real> {
         flux: &mut [State<T>],
         source: &mut [State<T>],
     ) {
-        let n = u.len();
-        let (du, p, flux, source) = (&du[..n], &p[..n], &mut flux[..n], &mut source[..n]);
-        for i in 0..n {
-            (flux[i], source[i]) = self.flux_and_source(&u[i], &du[i], &p[i]);
-        }
+        let at = |u: &State<T>, du: &State<T>, p: &Self::Point| self.flux_and_source(u, du, p);
+        pointwise_batch_in(u, du, p, at, flux, source);
     }
 
     /// [`BalanceLaw::flux_and_source_batch`] on points held inside larger
@@ -292,11 +289,10 @@ pub trait BalanceLaw<T: Real> {
         flux: &mut [State<T>],
         source: &mut [State<T>],
     ) {
-        let n = u.len();
-        let (du, p, flux, source) = (&du[..n], &p[..n], &mut flux[..n], &mut source[..n]);
-        for i in 0..n {
-            (flux[i], source[i]) = self.equilibrium_flux_and_source(&u[i], &du[i], &p[i]);
-        }
+        let at = |u: &State<T>, du: &State<T>, p: &Self::Point| {
+            self.equilibrium_flux_and_source(u, du, p)
+        };
+        pointwise_batch_in(u, du, p, at, flux, source);
     }
 
     /// [`BalanceLaw::equilibrium_flux_and_source_batch`] on points held
@@ -349,8 +345,9 @@ pub(crate) fn in_chunks<Q, P: Copy>(
 }
 
 /// The point-by-point flux and source of `law` on points held inside larger
-/// records: the `_in` batch of a law whose batch is the default loop
-/// (reads the points in place).
+/// records (or on the law's own points): the default batches, and the `_in`
+/// batch of a law whose batch is the default loop (reads the points in
+/// place).
 #[inline(always)]
 pub(crate) fn pointwise_batch_in<T: Real, Q>(
     u: &[State<T>],
