@@ -462,6 +462,130 @@ pub enum Error {
         /// Flow of the trace from the right.
         right_flow: f64,
     },
+    /// A vessel's mesh has more elements than the
+    /// [`Limits`](crate::solver::Limits) allow; refused before anything is
+    /// allocated.
+    #[error(
+        "a vessel of length {length:e} meshed with elements of length {element_length:e} \
+         needs {elements:e} elements, more than the limit of {limit} per vessel \
+         (Limits::max_elements_per_vessel): a length or an element length in the wrong \
+         units, or raise the limit"
+    )]
+    TooManyElements {
+        /// The vessel's length.
+        length: f64,
+        /// The element length asked for (the length over the count).
+        element_length: f64,
+        /// The element count asked for (a real number: it may fit no
+        /// integer).
+        elements: f64,
+        /// The limit.
+        limit: usize,
+    },
+    /// A model has more DG unknowns than the
+    /// [`Limits`](crate::solver::Limits) allow; refused before anything is
+    /// allocated.
+    #[error(
+        "the model needs {unknowns:e} DG unknowns, more than the limit of {limit} \
+         (Limits::max_unknowns): fewer elements or a lower degree, or raise the limit"
+    )]
+    TooManyUnknowns {
+        /// The unknowns asked for.
+        unknowns: f64,
+        /// The limit.
+        limit: usize,
+    },
+    /// The DG projection of the initial state leaves the physical range
+    /// (A <= 0 or a non-finite value) inside an element, although the
+    /// initial condition itself is physical at the quadrature points: the
+    /// mesh cannot represent the vessel's geometry there (a steep taper or
+    /// a severe stenosis on too few elements).
+    #[error(
+        "the initial state projected onto P{degree} has A = {area:e}, Q = {flow:e} at \
+         z = {z} (element {element} of {elements}): the mesh is too coarse for the \
+         geometry there (a steep taper or a stenosis on too few elements); refine the \
+         mesh there"
+    )]
+    UnresolvedInitialState {
+        /// Where.
+        z: f64,
+        /// The projected area there.
+        area: f64,
+        /// The projected flow there.
+        flow: f64,
+        /// The element (0-based).
+        element: usize,
+        /// The mesh's element count.
+        elements: usize,
+        /// The polynomial degree.
+        degree: usize,
+    },
+    /// A quantity the model derives from its parameters (the pressure or
+    /// the wave speed of the reference state) is not finite or not
+    /// positive where it must be: a parameter that overflows (a Young's
+    /// modulus, wall thickness or density near the largest float), or one
+    /// in the wrong units.
+    #[error(
+        "the {quantity} of the reference state at z = {z} is {value:e}: the wall and blood \
+         parameters overflow or are in the wrong units (check E, h0, rho and R0)"
+    )]
+    InvalidDerivedQuantity {
+        /// Which quantity (`pressure`, `wave speed`).
+        quantity: &'static str,
+        /// Where.
+        z: f64,
+        /// Its value.
+        value: f64,
+    },
+    /// An end's auxiliary unknown (a Windkessel's capacitor pressure, say)
+    /// is not finite after its initialisation from the initial state.
+    #[error(
+        "the {side}'s auxiliary unknown `{unknown}` starts at {value}: the initial state \
+         at that end is not usable (check the initial condition and the end's parameters)"
+    )]
+    InvalidEndStart {
+        /// The end (`inlet` or `outlet`).
+        side: &'static str,
+        /// The unknown's name.
+        unknown: String,
+        /// Its initial value.
+        value: f64,
+    },
+    /// An end's auxiliary unknowns relax so much faster than the waves of
+    /// its vessel travel that every explicit step would be a minute
+    /// fraction of the waves' step (see
+    /// [`STIFF_END_RATIO`](crate::solver::limits::STIFF_END_RATIO)): in
+    /// practice a run that never ends.
+    #[error(
+        "the {side}'s auxiliary unknowns relax in {relaxation_time:e} s, which would cut the \
+         time step to {capped_step:e} s against the waves' {wave_step:e} s: a compliance or \
+         resistance far too small (or in the wrong units) for this vessel"
+    )]
+    StiffEnd {
+        /// The end (`inlet` or `outlet`).
+        side: &'static str,
+        /// The end's relaxation time τ.
+        relaxation_time: f64,
+        /// The step it forces (2 CFL τ).
+        capped_step: f64,
+        /// The step the waves allow.
+        wave_step: f64,
+    },
+    /// The stable time step fell below the run's floor (see
+    /// [`StepFloor`](crate::solver::limits::StepFloor)): a run that would
+    /// take practically forever. The step that fell below was taken; the
+    /// solver keeps its state and can go on with other settings.
+    #[error("the time step collapsed to {dt:e} at t = {t} (floor {floor:e}): {cause}")]
+    TimeStepCollapsed {
+        /// Time after the step.
+        t: f64,
+        /// The step.
+        dt: f64,
+        /// The floor it fell below.
+        floor: f64,
+        /// What limited it and the likely cause.
+        cause: String,
+    },
     /// A configuration is incomplete or inconsistent.
     #[error("invalid configuration: {0}")]
     Configuration(String),

@@ -56,7 +56,8 @@ pub mod prelude {
     pub use crate::physics::vessel_model::VesselModel;
     pub use crate::physics::wall::{SegmentedWall, SqrtAreaWall, WallLaw};
     pub use crate::solver::{
-        InitialCondition, Observer, PeriodicCriterion, PeriodicMeasure, Progress, ProgressPrinter,
-        Quantity, RunReport, Sample, Solver, SolverBuilder, SteadyCriterion, StopReason,
+        InitialCondition, Limits, Observer, PeriodicCriterion, PeriodicMeasure, Progress,
+        ProgressPrinter, Quantity, RunReport, Sample, Solver, SolverBuilder, SteadyCriterion,
+        StepFloor, StopReason,
     };
 }

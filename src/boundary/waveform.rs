@@ -164,7 +164,7 @@ impl<T: Real> PeriodicSpline<T> {
                  period later; use PeriodicSpline::with_period for an open table)",
             ));
         }
-        Ok(Self::build(t.to_vec(), y.to_vec()))
+        Self::build(t.to_vec(), y.to_vec())
     }
 
     /// An open table: samples at `t` (strictly increasing, at least 2) of
@@ -182,17 +182,87 @@ impl<T: Real> PeriodicSpline<T> {
         let (mut t, mut y) = (t.to_vec(), y.to_vec());
         t.push(t[0] + period);
         y.push(y[0]);
-        Ok(Self::build(t, y))
+        Self::build(t, y)
     }
 
-    /// A closed table of checked samples.
-    fn build(t: Vec<T>, y: Vec<T>) -> Self {
+    /// A closed table of checked samples: an error unless the period is
+    /// in [1e-6, 1e6] (time units of the model: seconds in SI and CGS),
+    /// the samples at least 1e-9 periods apart, and the spline's
+    /// curvatures and integral finite (samples near the largest float
+    /// overflow them).
+    fn build(t: Vec<T>, y: Vec<T>) -> Result<Self, ParameterError> {
         let period = t[t.len() - 1] - t[0];
-        Self {
-            spline: CubicSpline::periodic(t, y),
+        if !(period >= T::of(MIN_PERIOD) && period <= T::of(MAX_PERIOD)) {
+            return Err(ParameterError::new(
+                "period",
+                period.as_f64(),
+                "a period in [1e-6, 1e6] (seconds, in SI and CGS)",
+            ));
+        }
+        let spacing = t
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(T::infinity(), T::min);
+        if spacing < T::of(MIN_SPACING) * period {
+            return Err(ParameterError::new(
+                "t",
+                spacing.as_f64(),
+                "samples at least 1e-9 periods apart",
+            ));
+        }
+        let spline = CubicSpline::periodic(t, y);
+        let bound = spline.bound();
+        if !bound.is_finite() {
+            return Err(ParameterError::new(
+                "y",
+                bound.as_f64(),
+                "samples whose spline stays finite (values this large overflow its \
+                 curvatures: rescale the table)",
+            ));
+        }
+        Ok(Self {
+            spline,
             period,
             linear: false,
+        })
+    }
+
+    /// How far the cubic spline leaves the range of the samples, as a
+    /// fraction of that range (0 for a table whose interpolant stays
+    /// within its samples' minimum and maximum, or is piecewise linear):
+    /// a digitised table with steep parts next to flat ones overshoots
+    /// (see [`PeriodicSpline::piecewise_linear`]).
+    ///
+    /// ```
+    /// use bloodflow1d::boundary::PeriodicSpline;
+    /// let smooth = PeriodicSpline::new(&[0.0_f64, 0.25, 0.5, 0.75, 1.0], &[1.0, 2.0, 1.0, 0.0, 1.0])?;
+    /// assert!(smooth.overshoot() < 0.1);
+    /// let pulse = PeriodicSpline::new(&[0.0_f64, 0.05, 0.1, 0.15, 1.0], &[0.0, 1.0, 0.0, 0.0, 0.0])?;
+    /// assert!(pulse.overshoot() > 0.5);
+    /// assert_eq!(pulse.piecewise_linear().overshoot(), 0.0);
+    /// # Ok::<(), bloodflow1d::ParameterError>(())
+    /// ```
+    pub fn overshoot(&self) -> T {
+        if self.linear {
+            return T::zero();
         }
+        let y = self.spline.values();
+        let lo = y.iter().copied().fold(T::infinity(), T::min);
+        let hi = y.iter().copied().fold(T::neg_infinity(), T::max);
+        let range = hi - lo;
+        if range <= T::zero() {
+            return T::zero();
+        }
+        let knots = self.spline.knots();
+        let mut worst = T::zero();
+        for w in knots.windows(2) {
+            for j in 1..OVERSHOOT_SAMPLES {
+                let x = w[0] + (w[1] - w[0]) * T::of(j as f64 / OVERSHOOT_SAMPLES as f64);
+                let v = self.spline.evaluate(x).0;
+                worst = worst.max(v - hi).max(lo - v);
+            }
+        }
+        worst / range
     }
 
     /// The same table interpolated linearly between its samples (as
@@ -222,9 +292,38 @@ impl<T: Real> PeriodicSpline<T> {
 
     /// Reads a closed table from a text file of two whitespace-separated
     /// columns `t value` (openBF's `*_inlet.dat`); blank lines and lines
-    /// starting with `#` are skipped. Errors name the file and the line.
+    /// starting with `#` are skipped. Errors name the file and the line. A
+    /// table whose cubic spline overshoots its samples' range by more than
+    /// half that range ([`PeriodicSpline::overshoot`]) is refused: read it
+    /// with [`PeriodicSpline::read_piecewise_linear`].
     pub fn read(path: impl AsRef<std::path::Path>) -> Result<Self, Error> {
         let path = path.as_ref();
+        let table = Self::read_samples(path)?;
+        let overshoot = table.overshoot();
+        if overshoot > T::of(MAX_OVERSHOOT) {
+            return Err(Error::InvalidInput {
+                path: path.display().to_string(),
+                line: 0,
+                reason: format!(
+                    "the cubic spline through these samples overshoots their range by {:.0} % \
+                     of it (steep parts next to flat ones); read the table with \
+                     PeriodicSpline::read_piecewise_linear",
+                    overshoot.as_f64() * 100.0
+                ),
+            });
+        }
+        Ok(table)
+    }
+
+    /// [`PeriodicSpline::read`], interpolated linearly
+    /// ([`PeriodicSpline::piecewise_linear`]), for tables a spline
+    /// overshoots.
+    pub fn read_piecewise_linear(path: impl AsRef<std::path::Path>) -> Result<Self, Error> {
+        Ok(Self::read_samples(path.as_ref())?.piecewise_linear())
+    }
+
+    /// The closed table of a file (see [`PeriodicSpline::read`]).
+    fn read_samples(path: &std::path::Path) -> Result<Self, Error> {
         let Table { t, y, lines } = read_table(path)?;
         let bad = |line: usize, reason: String| Error::InvalidInput {
             path: path.display().to_string(),
@@ -258,7 +357,7 @@ impl<T: Real> PeriodicSpline<T> {
         let t: Vec<T> = self.times().iter().map(|&x| x * time).collect();
         let y: Vec<T> = self.values().iter().map(|&x| x * value).collect();
         CubicSpline::check_samples(&t, &y, ("time", "value"), 2)?;
-        let mut scaled = Self::build(t, y);
+        let mut scaled = Self::build(t, y)?;
         scaled.linear = self.linear;
         Ok(scaled)
     }
@@ -310,6 +409,17 @@ impl<T: Real> PeriodicSpline<T> {
         self.spline.integral() / self.period
     }
 }
+
+/// The shortest and longest period a table may have.
+const MIN_PERIOD: f64 = 1e-6;
+const MAX_PERIOD: f64 = 1e6;
+/// The closest two samples may be, in periods.
+const MIN_SPACING: f64 = 1e-9;
+/// How far (as a fraction of the samples' range) `read` lets a spline
+/// overshoot.
+const MAX_OVERSHOOT: f64 = 0.5;
+/// Points per interval at which the overshoot is looked for.
+const OVERSHOOT_SAMPLES: usize = 16;
 
 /// A Fourier series
 /// y(t) = mean + Σ_n (a_n cos(2π n t/T) + b_n sin(2π n t/T)), n = 1, 2, ...

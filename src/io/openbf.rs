@@ -51,8 +51,14 @@
 //!   circle-of-Willis files): R1 is the total resistance, split into the
 //!   characteristic impedance Z0 = ρ c0 / A0 and R1 - Z0 (openBF 1.x; openBF
 //!   2.8 sets R2 = R1 - Z0 and keeps R1 as the proximal resistance, so its
-//!   total is 2 R1 - Z0); `R1` alone: a resistance; `Rt`: a reflection
-//!   coefficient.
+//!   total is 2 R1 - Z0; an `R2` of 0 counts as absent, as in openBF);
+//!   `R2` and `Cc` with `R1` 0 or absent: the two-element RC Windkessel
+//!   (openBF divides by R1 there); `R1` and/or `R2` without `Cc`: a
+//!   resistance (not in openBF); `Rt` alone: a reflection coefficient
+//!   (`Rt: 0`, the absorbing outlet). Anything else is an error naming the
+//!   key: a negative value, `Cc: 0` (openBF divides by it), `Cc` without a
+//!   resistance, resistances that are all 0, `Rt` together with
+//!   Windkessel keys, or no outlet key at all.
 //! * Junctions: every node shared by two or more vessel ends.
 //!
 //! # Unknown keys
@@ -91,6 +97,7 @@ use crate::physics::vessel::Vessel;
 use crate::physics::wall::SqrtAreaWall;
 use crate::solver::End;
 use crate::solver::builder::SolverBuilder;
+use crate::solver::limits::Limits;
 use crate::solver::network::{NetworkBuilder, NetworkSolver};
 
 /// The model type of every vessel of a network read from an openBF file.
@@ -165,14 +172,15 @@ pub struct OpenBfVessel {
     pub external_pressure: f64,
     /// openBF's cell count `M`, if given.
     pub cells: Option<usize>,
-    /// `R1`, `R2`, `Cc`, `Rt` (0 when absent, as openBF).
-    pub r1: f64,
+    /// `R1`, `R2`, `Cc`, `Rt`, if given (which of them are given decides
+    /// the outlet: see the [module docs](self)).
+    pub r1: Option<f64>,
     /// See `r1`.
-    pub r2: f64,
+    pub r2: Option<f64>,
     /// See `r1`.
-    pub compliance: f64,
+    pub compliance: Option<f64>,
     /// See `r1`.
-    pub reflection: f64,
+    pub reflection: Option<f64>,
     /// `Pout` (default 0).
     pub outflow_pressure: f64,
     /// `inlet_impedance_matching` (default false).
@@ -243,6 +251,9 @@ pub struct OpenBfOptions {
     pub continuity: PressureContinuity,
     /// CFL number of the global time step (default 0.5).
     pub cfl: f64,
+    /// The largest meshes and model (default [`Limits::default`]),
+    /// checked before any vessel is meshed.
+    pub limits: Limits,
 }
 
 crate::setters::setters!(impl[] OpenBfOptions {
@@ -252,6 +263,7 @@ crate::setters::setters!(impl[] OpenBfOptions {
     momentum: Momentum,
     continuity: PressureContinuity,
     cfl: f64,
+    limits: Limits,
 });
 
 impl Default for OpenBfOptions {
@@ -263,6 +275,7 @@ impl Default for OpenBfOptions {
             momentum: Momentum::OpenBf,
             continuity: PressureContinuity::Total,
             cfl: 0.5,
+            limits: Limits::default(),
         }
     }
 }
@@ -590,10 +603,10 @@ impl Reader<'_> {
                 .unwrap_or(2.0),
             external_pressure: zero(self, "Pext")?,
             cells: self.count(map, "M", place, &what)?,
-            r1: zero(self, "R1")?,
-            r2: zero(self, "R2")?,
-            compliance: zero(self, "Cc")?,
-            reflection: zero(self, "Rt")?,
+            r1: self.number(map, "R1", place, &what)?,
+            r2: self.number(map, "R2", place, &what)?,
+            compliance: self.number(map, "Cc", place, &what)?,
+            reflection: self.number(map, "Rt", place, &what)?,
             outflow_pressure: zero(self, "Pout")?,
             impedance_matching: self.flag(map, "inlet_impedance_matching", place, &what)?,
             initial_flow: zero(self, "initial_flow")?,
@@ -818,14 +831,45 @@ impl OpenBfModel {
         let a0 = model.reference_area(&p);
         let c0 = model.eigenvalues(&State::new(a0, 0.0), &p)[1];
         let z0 = self.density * c0 / a0;
-        let (mut r1, mut r2) = (v.r1, v.r2);
+        let keys = [("R1", v.r1), ("R2", v.r2), ("Cc", v.compliance)];
+        if let Some((key, x)) = keys
+            .iter()
+            .find_map(|&(k, x)| x.filter(|&x| x < 0.0).map(|x| (k, x)))
+        {
+            return Err(bad(format!(
+                "`{key}` = {x:e} is negative (resistances and compliances are >= 0)"
+            )));
+        }
+        let resistances = v.r1.is_some() || v.r2.is_some();
+        if v.reflection.is_some() && (resistances || v.compliance.is_some()) {
+            return Err(bad(
+                "`Rt` and Windkessel keys (`R1`, `R2`, `Cc`) are both given: give one kind \
+                 of outlet"
+                    .into(),
+            ));
+        }
+        // openBF takes R2 = 0 as R2 absent
+        let (mut r1, mut r2) = (v.r1.unwrap_or(0.0), v.r2.unwrap_or(0.0));
         if v.impedance_matching {
             let total = r1 + r2;
             r1 = z0;
             r2 = total - z0;
         }
         let venous = v.outflow_pressure;
-        if v.compliance > 0.0 && r1 > 0.0 {
+        if let Some(compliance) = v.compliance {
+            if compliance == 0.0 {
+                return Err(bad(
+                    "`Cc` = 0: a Windkessel needs a positive compliance (leave `Cc` out for \
+                     a resistance outlet)"
+                        .into(),
+                ));
+            }
+            if r1 == 0.0 && r2 == 0.0 {
+                return Err(bad(
+                    "`Cc` is given without a resistance: a Windkessel needs `R1` (and `R2`) > 0"
+                        .into(),
+                ));
+            }
             if r2 == 0.0 {
                 // R1 is the total resistance: Z0 in series with R1 - Z0
                 r2 = r1 - z0;
@@ -838,21 +882,32 @@ impl OpenBfModel {
                 )));
             }
             return Ok(Box::new(
-                ThreeElementWindkessel::new(r1, r2, v.compliance, venous)
+                ThreeElementWindkessel::new(r1, r2, compliance, venous)
                     .map_err(|e| bad(e.to_string()))?,
             ));
         }
-        if r1 > 0.0 {
+        if r1 + r2 > 0.0 {
             return Ok(Box::new(
                 Resistance::new(r1 + r2, venous).map_err(|e| bad(e.to_string()))?,
             ));
         }
-        if v.reflection != 0.0 {
-            return Ok(Box::new(
-                BoundaryCondition::reflection(v.reflection).map_err(|e| bad(e.to_string()))?,
+        if resistances {
+            return Err(bad(
+                "`R1` and `R2` are 0: a resistance outlet needs a positive resistance (`Rt: 0` \
+                 is the absorbing outlet)"
+                    .into(),
             ));
         }
-        Err(bad("no `R1`, `R2`, `Cc` or `Rt` given".into()))
+        if let Some(rt) = v.reflection {
+            return Ok(Box::new(
+                BoundaryCondition::reflection(rt).map_err(|e| bad(e.to_string()))?,
+            ));
+        }
+        Err(bad(
+            "no outlet keys: give `Rt` (a reflection coefficient), `R1` and `Cc` (a \
+             two-element Windkessel) or `R1`, `R2` and `Cc` (three elements)"
+                .into(),
+        ))
     }
 
     /// Drives `network` (built from this model) to the steady state at the
@@ -900,6 +955,7 @@ impl OpenBfModel {
             ..Default::default()
         });
         net.cfl(options.cfl);
+        net.limits(options.limits);
         for (i, v) in self.vessels.iter().enumerate() {
             let model = self.vessel_model(v, options).map_err(|e| match e {
                 Error::InVessel { vessel, source, .. } => Error::InVessel {
@@ -909,7 +965,16 @@ impl OpenBfModel {
                 },
                 e => e,
             })?;
-            let elements = ((v.length / options.element_length).ceil() as usize).max(1);
+            let count = (v.length / options.element_length).ceil().max(1.0);
+            options
+                .limits
+                .check_elements(v.length, count)
+                .map_err(|e| Error::InVessel {
+                    vessel: v.label.clone(),
+                    index: Some(i),
+                    source: Box::new(e),
+                })?;
+            let elements = count as usize;
             let outlet = if topology.role(VesselEnd::outlet(i)) == crate::network::EndRole::Boundary
             {
                 Some(self.outlet(v, &model)?)

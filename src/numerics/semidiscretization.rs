@@ -192,6 +192,53 @@ where
         }
     }
 
+    /// An error unless a freshly initialised state vector `u` can be
+    /// marched: every auxiliary unknown finite
+    /// ([`Error::InvalidEndStart`]), and no end relaxing so fast that it
+    /// would cut the waves' step by more than
+    /// [`STIFF_END_RATIO`](crate::solver::limits::STIFF_END_RATIO)
+    /// ([`Error::StiffEnd`]).
+    pub fn check_start(&self, t: T, u: &[T]) -> Result<(), Error> {
+        for s in &self.layout {
+            if !u[s.index].is_finite() {
+                return Err(Error::InvalidEndStart {
+                    side: s.side.name(),
+                    unknown: s.name.to_string(),
+                    value: u[s.index].as_f64(),
+                });
+            }
+        }
+        let op = &self.operator;
+        let mut speed = T::zero();
+        for e in 0..op.mesh().elements() {
+            let (left, right) = op.element_traces(u, e);
+            let points = [&op.node_points()[e], &op.node_points_from_left()[e + 1]];
+            for (v, p) in [left, right].iter().zip(points) {
+                let [a, b] = op.law().eigenvalues(v, p);
+                speed = speed.max(a.abs()).max(b.abs());
+            }
+        }
+        // both steps scale with the CFL number: compare them at 1
+        let wave_step = op.stable_time_step(T::one(), speed);
+        for (k, side) in Side::BOTH.into_iter().enumerate() {
+            let ctx = op.end_context(side, t, op.end_trace(side, u));
+            let aux: Vec<T> = self.slots[k].own.iter().map(|&i| u[i]).collect();
+            let Some(tau) = self.ends[k].relaxation_time(op.law(), &ctx, &aux) else {
+                continue;
+            };
+            let capped = T::of(2.0) * tau;
+            if capped < T::of(crate::solver::limits::STIFF_END_RATIO) * wave_step {
+                return Err(Error::StiffEnd {
+                    side: side.name(),
+                    relaxation_time: tau.as_f64(),
+                    capped_step: capped.as_f64(),
+                    wave_step: wave_step.as_f64(),
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// Replaces the condition at one end and lays the state vector out
     /// again: returns the new state vector, with the coefficients, the
     /// other end's unknowns and both ends' flux integrals of `u` carried

@@ -135,6 +135,20 @@ impl<T: Real> CubicSpline<T> {
         (value, slope, curvature)
     }
 
+    /// A bound on |value| inside [x_0, x_n]: max |y| + max |m| h_max^2 / 8
+    /// (the cubic's departure from the chord is at most 3/4 of
+    /// max |m| h^2 / 6); +inf when the samples overflow the curvatures or
+    /// the integral.
+    pub fn bound(&self) -> T {
+        if !(self.m.iter().all(|v| v.is_finite()) && self.integral().is_finite()) {
+            return T::infinity();
+        }
+        let y = self.y.iter().fold(T::zero(), |a, v| a.max(v.abs()));
+        let m = self.m.iter().fold(T::zero(), |a, v| a.max(v.abs()));
+        let h = self.x.windows(2).fold(T::zero(), |a, w| a.max(w[1] - w[0]));
+        y + m * h * h / T::of(8.0)
+    }
+
     /// ∫ from x_0 to x_n (exact).
     pub fn integral(&self) -> T {
         let mut s = T::zero();

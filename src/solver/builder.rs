@@ -16,6 +16,7 @@ use crate::numerics::source::{Pointwise, SourceDiscretization};
 use crate::numerics::time::{RungeKutta, SemiDiscretization, ShuOsherTableau, SspRk3, TimeStep};
 use crate::numerics::well_balanced::Scheme;
 use crate::physics::model::Model;
+use crate::solver::limits::Limits;
 use crate::solver::{Simulation, Solver};
 
 #[cfg(doc)]
@@ -49,6 +50,9 @@ impl<T: core::fmt::Debug> core::fmt::Debug for InitialCondition<T> {
         }
     }
 }
+
+/// The default number of elements of a vessel.
+pub const DEFAULT_ELEMENTS: usize = 100;
 
 /// Default CFL number (stable for SSP-RK3 with every supported degree).
 pub const DEFAULT_CFL: f64 = 0.5;
@@ -113,6 +117,10 @@ pub struct SolverBuilder<T: Real, M, F = LocalLaxFriedrichs, S = Pointwise> {
     pub(crate) outlet: Option<End<T, M>>,
     initial: InitialCondition<T>,
     scheme: Scheme,
+    limits: Option<Limits>,
+    /// The ends given more than once (an error at build time: the last
+    /// would silently win).
+    repeated: Vec<&'static str>,
 }
 
 impl<T: Real, M: Model<T>> SolverBuilder<T, M> {
@@ -134,6 +142,8 @@ impl<T: Real, M: Model<T>> SolverBuilder<T, M> {
             outlet: None,
             initial: InitialCondition::Rest,
             scheme: Scheme::Plain,
+            limits: None,
+            repeated: Vec::new(),
         }
     }
 }
@@ -193,15 +203,30 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
     }
 
     /// Condition at z = 0: a [`BoundaryCondition`], an outlet model of
-    /// [`crate::boundary`] or any [`EndCondition`].
+    /// [`crate::boundary`] or any [`EndCondition`]. Given twice, `build`
+    /// refuses (the second would silently replace the first).
     pub fn inlet(mut self, end: impl EndCondition<T, M> + 'static) -> Self {
-        self.inlet = Some(Box::new(end));
+        if self.inlet.replace(Box::new(end)).is_some() {
+            self.repeated.push("inlet");
+        }
         self
     }
 
     /// Condition at z = L (see [`SolverBuilder::inlet`]).
     pub fn outlet(mut self, end: impl EndCondition<T, M> + 'static) -> Self {
-        self.outlet = Some(Box::new(end));
+        if self.outlet.replace(Box::new(end)).is_some() {
+            self.repeated.push("outlet");
+        }
+        self
+    }
+
+    /// The largest mesh and model `build` accepts (default
+    /// [`Limits::default`]); a vessel of a network takes the network's
+    /// ([`NetworkBuilder::limits`]; given here, it is an error there).
+    ///
+    /// [`NetworkBuilder::limits`]: crate::solver::network::NetworkBuilder::limits
+    pub fn limits(mut self, limits: Limits) -> Self {
+        self.limits = Some(limits);
         self
     }
 
@@ -256,6 +281,8 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
             outlet: self.outlet,
             initial: self.initial,
             scheme: self.scheme,
+            limits: self.limits,
+            repeated: self.repeated,
         }
     }
 
@@ -265,7 +292,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
         time_step.validate()?;
         let mut this = self;
         let tableau = this.tableau.take().unwrap_or_else(|| SspRk3.into());
-        let (system, u) = this.build_vessel()?;
+        let (system, u) = this.build_vessel(None)?;
         let len = u.len();
         Simulation::new(
             system,
@@ -288,13 +315,59 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
         if self.tableau.is_some() {
             given.push("time_stepper");
         }
+        if self.limits.is_some() {
+            given.push("limits");
+        }
         given
+    }
+
+    /// The mesh's element count as asked for, before any mesh is made.
+    fn planned_elements(&self) -> usize {
+        match &self.nodes {
+            Some(nodes) => nodes.len().saturating_sub(1),
+            None => self.elements.unwrap_or(DEFAULT_ELEMENTS),
+        }
+    }
+
+    /// The DG unknowns the vessel will have (a real number, as asked for).
+    pub(crate) fn planned_unknowns(&self) -> f64 {
+        crate::solver::limits::unknowns(self.planned_elements(), self.degree)
+    }
+
+    /// An error unless the mesh and the model fit the limits, the
+    /// builder's own or `network`'s.
+    fn check_limits(&self, network: Option<&Limits>) -> Result<(), Error> {
+        let limits = network
+            .or(self.limits.as_ref())
+            .copied()
+            .unwrap_or_default();
+        let length = self.model.length().as_f64();
+        limits.check_elements(length, self.planned_elements() as f64)?;
+        limits.check_unknowns(self.planned_unknowns())
     }
 
     /// Validates the vessel and assembles its semi-discretisation with the
     /// initial state (without the run settings).
     #[allow(clippy::type_complexity)]
-    pub(crate) fn build_vessel(self) -> Result<(DgSemidiscretization<T, M, F, S>, Vec<T>), Error> {
+    pub(crate) fn build_vessel(
+        self,
+        network_limits: Option<&Limits>,
+    ) -> Result<(DgSemidiscretization<T, M, F, S>, Vec<T>), Error> {
+        if let Some(end) = self.repeated.first() {
+            return Err(Error::Configuration(format!(
+                "the {end} condition was given twice to the SolverBuilder (the second would \
+                 silently replace the first)"
+            )));
+        }
+        if self.degree > MAX_DEGREE {
+            return Err(ParameterError::new(
+                "degree",
+                self.degree as f64,
+                "a polynomial degree in 0..=6",
+            )
+            .into());
+        }
+        self.check_limits(network_limits)?;
         let length = self.model.length();
         let mesh = match (self.nodes, self.elements) {
             (Some(nodes), _) => {
@@ -311,18 +384,12 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
                 mesh
             }
             // nodes at the vessel's breakpoints, where its properties jump
-            (None, n) => {
-                Mesh::uniform_with_breakpoints(length, n.unwrap_or(100), &self.model.breakpoints())?
-            }
+            (None, n) => Mesh::uniform_with_breakpoints(
+                length,
+                n.unwrap_or(DEFAULT_ELEMENTS),
+                &self.model.breakpoints(),
+            )?,
         };
-        if self.degree > MAX_DEGREE {
-            return Err(ParameterError::new(
-                "degree",
-                self.degree as f64,
-                "a polynomial degree in 0..=6",
-            )
-            .into());
-        }
         let nq = self
             .quadrature_points
             .unwrap_or_else(|| default_quadrature_points(self.degree));
@@ -357,6 +424,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
                     radius: r.as_f64(),
                 });
             }
+            check_derived(operator.law(), p, *z)?;
         }
         let mut operator = operator;
         if self.scheme != Scheme::Plain {
@@ -382,9 +450,87 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
         let mut system = DgSemidiscretization::new(operator, inlet, outlet)?;
         let mut u = vec![T::zero(); system.len()];
         project_initial(system.operator(), &self.initial, &mut u)?;
+        check_projection(system.operator(), &u)?;
         system.initialize_ends(T::zero(), &mut u);
+        system.check_start(T::zero(), &u)?;
         Ok((system, u))
     }
+}
+
+/// An error unless the pressure and the wave speeds of the reference
+/// state (A0, Q = 0) at the point `p` (at z) are finite and the waves run
+/// both ways: what an overflowing stiffness or density breaks.
+fn check_derived<T: Real, M: Model<T>>(model: &M, p: &M::Point, z: T) -> Result<(), Error> {
+    let rest = State::new(model.reference_area(p), T::zero());
+    let bad = |quantity, value: T| Error::InvalidDerivedQuantity {
+        quantity,
+        z: z.as_f64(),
+        value: value.as_f64(),
+    };
+    let pressure = model.pressure(&rest, p);
+    if !pressure.is_finite() {
+        return Err(bad("pressure", pressure));
+    }
+    let [minus, plus] = model.eigenvalues(&rest, p);
+    if !(plus > T::zero() && plus.is_finite()) {
+        return Err(bad("wave speed", plus));
+    }
+    if !(minus < T::zero() && minus.is_finite()) {
+        return Err(bad("backward wave speed", minus));
+    }
+    Ok(())
+}
+
+/// An error unless the projected initial state `u` is admissible at every
+/// element end and quadrature point (a state admissible where it was
+/// sampled can still project to A <= 0 on an element too wide for the
+/// geometry).
+fn check_projection<T, M, F, S>(op: &DgOperator<T, M, F, S>, u: &[T]) -> Result<(), Error>
+where
+    T: Real,
+    M: Model<T>,
+    F: NumericalFlux<T, M>,
+    S: SourceDiscretization<T, M>,
+{
+    let mesh = op.mesh();
+    let ne = mesh.elements();
+    let nq = op.reference_element().points();
+    let (xi, _) = crate::numerics::basis::gauss_legendre(nq);
+    let degree = op.reference_element().modes() - 1;
+    let bad = |e: usize, z: T, v: State<T>| Error::UnresolvedInitialState {
+        z: z.as_f64(),
+        area: v[0].as_f64(),
+        flow: v[1].as_f64(),
+        element: e,
+        elements: ne,
+        degree,
+    };
+    for e in 0..ne {
+        let (left, right) = op.element_traces(u, e);
+        let ends = [
+            (mesh.nodes()[e], left, &op.node_points()[e]),
+            (
+                mesh.nodes()[e + 1],
+                right,
+                &op.node_points_from_left()[e + 1],
+            ),
+        ];
+        for (z, v, p) in ends {
+            if !op.law().is_admissible(&v, p) {
+                return Err(bad(e, z, v));
+            }
+        }
+        for (q, &x) in xi.iter().enumerate() {
+            let (v, _) = op.evaluate_in(u, e, T::of(x));
+            if !op
+                .law()
+                .is_admissible(&v, &op.quadrature_points()[e * nq + q])
+            {
+                return Err(bad(e, op.quadrature_z()[e * nq + q], v));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// An error unless the model has a state at rest at the point `p`, which

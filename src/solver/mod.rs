@@ -13,6 +13,7 @@
 //! [`crate::physics`], [`crate::boundary`], [`crate::io`]).
 
 pub mod builder;
+pub mod limits;
 pub mod network;
 pub mod observer;
 pub mod probe;
@@ -33,6 +34,7 @@ use crate::numerics::source::{Pointwise, SourceDiscretization};
 use crate::physics::model::Model;
 
 pub use builder::{DEFAULT_CFL, End, InitialCondition, SolverBuilder, default_quadrature_points};
+pub use limits::{Limits, StepFloor};
 pub use observer::{Observer, Progress, ProgressPrinter, StopReason};
 pub use probe::{Probe, Quantity, TimeSeries};
 pub use report::{PeriodicCriterion, PeriodicMeasure, RunReport, SteadyCriterion};

@@ -29,6 +29,7 @@ use crate::numerics::time::{
 use crate::physics::loss::TwoPort;
 use crate::physics::model::Model;
 use crate::solver::builder::{DEFAULT_CFL, SolverBuilder};
+use crate::solver::limits::Limits;
 use crate::solver::{Sample, Simulation};
 
 /// A vessel of a network under construction, by its index.
@@ -110,6 +111,7 @@ pub struct NetworkBuilder<T: Real, M, F = LocalLaxFriedrichs, S = Pointwise> {
     time_step: TimeStep<T>,
     tableau: ShuOsherTableau<T>,
     stepping: TimeStepping,
+    limits: Limits,
 }
 
 impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>> Default
@@ -135,7 +137,17 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
             time_step: TimeStep::Cfl(T::of(DEFAULT_CFL)),
             tableau: SspRk3.into(),
             stepping: TimeStepping::Global,
+            limits: Limits::default(),
         }
+    }
+
+    /// The largest vessel mesh and network model `build` accepts (default
+    /// [`Limits::default`]): every vessel's element count against
+    /// [`Limits::max_elements_per_vessel`], the unknowns of all vessels
+    /// together against [`Limits::max_unknowns`], before any is allocated.
+    pub fn limits(&mut self, limits: Limits) -> &mut Self {
+        self.limits = limits;
+        self
     }
 
     /// Global (default) or multirate time stepping.
@@ -310,6 +322,8 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
             |x| x > 0.0,
         )?;
         let topology = Topology::new(n, self.junctions)?;
+        let unknowns: f64 = self.vessels.iter().map(|(_, b)| b.planned_unknowns()).sum();
+        self.limits.check_unknowns(unknowns)?;
         let mut names = Vec::with_capacity(n);
         let mut systems = Vec::with_capacity(n);
         let mut states = Vec::with_capacity(n);
@@ -350,11 +364,13 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
                     given.join(", ")
                 )));
             }
-            let (system, state) = b.build_vessel().map_err(|e| Error::InVessel {
-                vessel: name.clone(),
-                index: Some(i),
-                source: Box::new(e),
-            })?;
+            let (system, state) =
+                b.build_vessel(Some(&self.limits))
+                    .map_err(|e| Error::InVessel {
+                        vessel: name.clone(),
+                        index: Some(i),
+                        source: Box::new(e),
+                    })?;
             systems.push(system);
             states.push(state);
             names.push(name);

@@ -30,6 +30,21 @@ pub(crate) trait Marching<T: Real> {
     fn forget_probes(&mut self);
     /// The pressure now at every probe, into `out`.
     fn probe_pressures(&self, out: &mut [T]) -> Result<(), Error>;
+    /// The span of the run now going (None between runs), which the
+    /// step floor is relative to.
+    fn set_run_span(&mut self, span: Option<T>);
+}
+
+/// `run` as one run of the given span (see [`Marching::set_run_span`]).
+fn spanning<T: Real, R: Marching<T>, X>(
+    r: &mut R,
+    span: T,
+    run: impl FnOnce(&mut R) -> Result<X, Error>,
+) -> Result<X, Error> {
+    r.set_run_span(Some(span));
+    let result = run(r);
+    r.set_run_span(None);
+    result
 }
 
 /// Advances `r` to exactly `t_end` (the last step shortened).
@@ -38,7 +53,10 @@ pub(crate) fn advance_to<T: Real, R: Marching<T>>(
     t_end: T,
     observer: &mut impl Observer<T>,
 ) -> Result<RunReport<T>, Error> {
-    advance_to_since(r, t_end, observer, Instant::now())
+    let span = t_end - r.now();
+    spanning(r, span, |r| {
+        advance_to_since(r, t_end, observer, Instant::now())
+    })
 }
 
 /// [`advance_to`] as part of a run that began at `began` (the observer's
@@ -80,6 +98,19 @@ fn advance_to_since<T: Real, R: Marching<T>>(
 /// state estimated from it) is below the tolerance at every probe (see
 /// [`Solver::run_periodic`]).
 pub(crate) fn run_periodic<T: Real, R: Marching<T>>(
+    r: &mut R,
+    criterion: PeriodicCriterion<T>,
+    observer: &mut impl Observer<T>,
+) -> Result<RunReport<T>, Error> {
+    let period = criterion.period.or_else(|| r.inlet_period());
+    match period {
+        Some(p) => spanning(r, p, |r| run_cycles(r, criterion, observer)),
+        None => run_cycles(r, criterion, observer),
+    }
+}
+
+/// [`run_periodic`] within its span.
+fn run_cycles<T: Real, R: Marching<T>>(
     r: &mut R,
     criterion: PeriodicCriterion<T>,
     observer: &mut impl Observer<T>,
@@ -312,6 +343,7 @@ mod tests {
             out[0] = self.p[0];
             Ok(())
         }
+        fn set_run_span(&mut self, _span: Option<f64>) {}
     }
 
     /// From p = 0, the RMS distance of the last cycle's samples from the

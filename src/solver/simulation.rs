@@ -34,6 +34,7 @@ use crate::numerics::time::{
 };
 use crate::physics::model::Model;
 use crate::solver::builder::End;
+use crate::solver::limits::StepFloor;
 use crate::solver::observer::{Observer, Progress, StopReason};
 use crate::solver::probe::{Probe, TimeSeries};
 use crate::solver::report::{PeriodicCriterion, RunReport, SteadyCriterion};
@@ -297,6 +298,9 @@ pub struct Simulation<T: Real, D> {
     hook: Option<Box<dyn StageHook<T> + Send + Sync>>,
     probes: Vec<TimeSeries<T>>,
     probe_vessels: Vec<usize>,
+    floor: StepFloor<T>,
+    /// The span of the run going on (see [`StepFloor::RelativeToRun`]).
+    run_span: Option<T>,
 }
 
 impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
@@ -324,6 +328,8 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
             hook: None,
             probes: Vec::new(),
             probe_vessels: Vec::new(),
+            floor: StepFloor::default(),
+            run_span: None,
         })
     }
 
@@ -361,6 +367,40 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
         self.stepper.accepts(rule).map_err(Error::Configuration)?;
         self.rule = rule;
         Ok(())
+    }
+
+    /// How short a step may get before a run stops with
+    /// [`Error::TimeStepCollapsed`] (default
+    /// [`StepFloor::RelativeToRun`]`(1e-10)`); an error if the fraction or
+    /// step is not positive and finite.
+    ///
+    /// ```
+    /// use bloodflow1d::prelude::*;
+    /// use bloodflow1d::solver::StepFloor;
+    /// let vessel = Vessel::new(Uniform::new(10.0_f64, 0.5)?, SqrtAreaWall::new(2.0e6, 0.0)?,
+    ///     PowerLawProfile::poiseuille(), Fluid::new(1.06, 0.035)?)?;
+    /// let mut solver = SolverBuilder::new(ClassicalModel::new(vessel))
+    ///     .elements(10)
+    ///     .inlet(BoundaryCondition::flow(1.0))
+    ///     .outlet(BoundaryCondition::pressure(0.0))
+    ///     .build()?;
+    /// // a floor above the stable step: the first step of the run stops it
+    /// solver.set_step_floor(StepFloor::Absolute(1.0))?;
+    /// let e = solver.advance_to(0.01).unwrap_err();
+    /// assert!(matches!(e, Error::TimeStepCollapsed { .. }), "{e}");
+    /// solver.set_step_floor(StepFloor::Off)?;
+    /// solver.advance_to(0.01)?;
+    /// # Ok::<(), bloodflow1d::Error>(())
+    /// ```
+    pub fn set_step_floor(&mut self, floor: StepFloor<T>) -> Result<(), Error> {
+        floor.validate()?;
+        self.floor = floor;
+        Ok(())
+    }
+
+    /// The step floor ([`Simulation::set_step_floor`]).
+    pub fn step_floor(&self) -> StepFloor<T> {
+        self.floor
     }
 
     /// Replaces the time stepper from the next step on (its storage laid
@@ -709,7 +749,69 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
         if !self.probes.is_empty() {
             self.record()?;
         }
+        let floor = self.floor.for_span(self.run_span);
+        let shortened = max_dt.is_some_and(|m| taken.dt >= m);
+        if taken.dt < floor && !shortened {
+            return Err(Error::TimeStepCollapsed {
+                t: self.t.as_f64(),
+                dt: taken.dt.as_f64(),
+                floor: floor.as_f64(),
+                cause: self.collapse_cause(taken.dt),
+            });
+        }
         Ok(taken.dt)
+    }
+
+    /// What limits a collapsed step `dt`, and its likely cause: the
+    /// waves where they are fastest, or else the relaxation of an end or a
+    /// 0D element.
+    fn collapse_cause(&self, dt: T) -> String {
+        let cfl = match self.rule {
+            TimeStep::Cfl(c) => c,
+            TimeStep::Fixed(_) => return "the fixed time step is below the floor".into(),
+        };
+        // (wave step, vessel, z, state, speed) where the waves are fastest
+        let mut fastest: Option<(T, usize, T, State<T>, T)> = None;
+        for i in 0..self.vessel_count() {
+            let v = self.vessel_unchecked(i);
+            let (op, u) = (v.operator(), v.coefficients());
+            for e in 0..op.mesh().elements() {
+                let (left, right) = op.element_traces(u, e);
+                let nodes = [
+                    (op.mesh().nodes()[e], left, &op.node_points()[e]),
+                    (
+                        op.mesh().nodes()[e + 1],
+                        right,
+                        &op.node_points_from_left()[e + 1],
+                    ),
+                ];
+                for (z, s, p) in nodes {
+                    let [a, b] = op.law().eigenvalues(&s, p);
+                    let speed = a.abs().max(b.abs());
+                    let step = op.stable_time_step(cfl, speed);
+                    if fastest.is_none_or(|f| step < f.0) {
+                        fastest = Some((step, i, z, s, speed));
+                    }
+                }
+            }
+        }
+        match fastest {
+            Some((step, i, z, s, speed)) if step <= dt * T::of(1.01) => format!(
+                "the waves are fastest at z = {} in vessel `{}` (A = {:e}, Q = {:e}, wave speed \
+                 {:e}): a state going singular there (a stenosis throat closing, a wave \
+                 steepening into a shock: refine the mesh there, lower the inflow or add a \
+                 stenosis loss)",
+                z.as_f64(),
+                self.names[i],
+                s[0].as_f64(),
+                s[1].as_f64(),
+                speed.as_f64()
+            ),
+            _ => "an end or a 0D element relaxes this fast (its relaxation time τ caps the \
+                  step at 2 CFL τ): a compliance or resistance far too small, or in the wrong \
+                  units"
+                .into(),
+        }
     }
 
     fn progress(&self, dt: T, start: Instant) -> Progress<'_, T> {
@@ -779,6 +881,18 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
             |x| x > T::zero(),
         )?;
         check("max_time", criterion.max_time, "a finite time", |_| true)?;
+        self.run_span = Some(criterion.max_time - self.time());
+        let result = self.march_to_steady(criterion, observer);
+        self.run_span = None;
+        result
+    }
+
+    /// [`Simulation::run_to_steady_with`] within its span.
+    fn march_to_steady(
+        &mut self,
+        criterion: SteadyCriterion<T>,
+        observer: &mut impl Observer<T>,
+    ) -> Result<RunReport<T>, Error> {
         let start = Instant::now();
         let steps0 = self.steps();
         let n = self.system.steady_len();
@@ -909,6 +1023,9 @@ impl<T: Real, D: VesselSystem<T>> Marching<T> for Simulation<T, D> {
     }
     fn forget_probes(&mut self) {
         self.clear_probes();
+    }
+    fn set_run_span(&mut self, span: Option<T>) {
+        self.run_span = span;
     }
     fn probe_pressures(&self, out: &mut [T]) -> Result<(), Error> {
         for (k, o) in out.iter_mut().enumerate() {

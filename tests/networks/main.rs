@@ -12,6 +12,7 @@ mod common;
 mod network_common;
 
 mod boileau;
+mod inputs;
 mod mass_balance;
 mod multirate;
 mod network;

@@ -145,6 +145,6 @@ fn errors_name_the_key_the_vessel_and_the_line() {
     assert!(m.warnings[1].message.contains("vessel `d2`"));
     assert_eq!(
         (m.vessels[1].compliance, m.vessels[2].compliance),
-        (0.0, 0.0)
+        (None, None)
     );
 }

@@ -128,7 +128,10 @@ fn invalid_discretisation_parameters_are_named() {
     builder_param(builder().cfl(f64::NAN).build(), "cfl", f64::NAN);
     builder_param(builder().fixed_time_step(-1e-5).build(), "time_step", -1e-5);
     builder_param(
-        builder().inlet(BoundaryCondition::flow(f64::NAN)).build(),
+        SolverBuilder::new(ExtendedModel::new(stenosis(0.5, 9.0)))
+            .inlet(BoundaryCondition::flow(f64::NAN))
+            .outlet(BoundaryCondition::pressure(0.0))
+            .build(),
         "inlet",
         f64::NAN,
     );

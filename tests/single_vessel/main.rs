@@ -13,6 +13,7 @@ mod common;
 mod breakpoints;
 mod cli_flags;
 mod errors;
+mod inputs;
 mod instruction_set;
 mod low_order;
 mod manufactured;

@@ -96,7 +96,9 @@ proptest! {
     }
 
     /// Random (also inadmissible) parameters: the builder returns a solver or
-    /// a typed error, and never panics.
+    /// a typed error, and never panics. Valid parameters build, unless the
+    /// mesh is too coarse for the stenosis (its projected state at rest has
+    /// A <= 0 somewhere: a typed error of its own).
     #[test]
     fn builder_never_panics(
         severity in -0.5f64..1.5, gamma in -2.0f64..12.0, nu in -0.1f64..0.1,
@@ -116,7 +118,11 @@ proptest! {
         let valid = severity > 0.0 && severity < 1.0 && gamma > 0.0 && nu >= 0.0 && h > 0.0
             && e > 0.0 && (0.0..=0.5).contains(&sigma) && rho > 0.0 && elements > 0
             && degree <= 6 && cfl > 0.0 && cfl <= 1.0;
-        prop_assert_eq!(result.is_ok(), valid);
+        match result {
+            Ok(_) => prop_assert!(valid),
+            Err(Error::UnresolvedInitialState { .. }) => prop_assert!(valid && severity > 0.5),
+            Err(e) => prop_assert!(!valid, "{}", e),
+        }
     }
 
     /// The models' branch-free batch admissibility scan finds exactly the

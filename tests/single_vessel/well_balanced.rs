@@ -452,47 +452,20 @@ proptest! {
         } else {
             AnyModel::Classical(ClassicalModel::new(v))
         };
-        let mut solver = common::solvers::rest_builder(model, elements, degree, pressure)
-            .scheme(Scheme::WellBalanced)
-            .build()
-            .unwrap();
         // A mesh too coarse for the taper (a severe stenosis on a few P1
-        // elements) projects the state at rest to A < 0 somewhere; the first
-        // step says so with a typed error (see the test below). Such a
-        // state is not one the scheme can keep, so the case is not counted.
-        match solver.advance_steps(1) {
-            Err(Error::NonPhysicalState { t: 0.0, .. }) => {
-                prop_assume!(false, "under-resolved mesh");
-            }
-            other => {
-                other.unwrap();
-            }
+        // elements) projects the state at rest to A < 0 somewhere, which
+        // `build` refuses with a typed error (tests/single_vessel/inputs.rs).
+        // Such a state is not one the scheme can keep, so the case is not
+        // counted.
+        let built = common::solvers::rest_builder(model, elements, degree, pressure)
+            .scheme(Scheme::WellBalanced)
+            .build();
+        if let Err(Error::UnresolvedInitialState { .. }) = built {
+            prop_assume!(false, "under-resolved mesh");
         }
-        let (dq, dp) = departure_after(solver, 199, 0.0);
+        let solver = built.unwrap();
+        let (dq, dp) = departure_after(solver, 200, 0.0);
         prop_assert!(dq <= 1e-12 && dp <= 1e-12, "{dq:e} {dp:e}");
-    }
-}
-
-/// The case that property found (a 67 % stenosis on 12 P1 elements): the
-/// projection of the state at rest has A < 0 near the throat, and the
-/// first step stops with `NonPhysicalState` at t = 0 there (not a panic,
-/// not a NaN that travels on). `build()` does not catch it yet (issue 25).
-#[test]
-fn an_under_resolved_taper_stops_with_a_typed_error() {
-    let v = cases::stenosis(0.669808142323366, 9.0);
-    let mut solver = common::solvers::rest_builder(ClassicalModel::new(v), 12, 1, 0.0)
-        .scheme(Scheme::WellBalanced)
-        .build()
-        .unwrap();
-    match solver.advance_steps(1) {
-        Err(Error::NonPhysicalState { t, z, area, .. }) => {
-            assert_eq!(t, 0.0);
-            assert!(
-                area < 0.0 && (z - 3.0).abs() < 1.0,
-                "z = {z}, area = {area}"
-            );
-        }
-        other => panic!("expected NonPhysicalState at t = 0, got {other:?}"),
     }
 }
 
