@@ -119,6 +119,7 @@ fn parse() -> Result<Options, String> {
             _ => return Err(args.unknown()),
         }
     }
+    cli::output_dir(&o.out)?;
     Ok(o)
 }
 

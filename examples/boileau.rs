@@ -213,6 +213,7 @@ fn parse() -> Result<Options, String> {
             "does not apply with --openbf (the file sets them)",
         )?;
     }
+    cli::output_dir(&o.out)?;
     Ok(o)
 }
 

@@ -112,15 +112,21 @@ fn parse() -> Result<Options, String> {
         }
     }
     o.model_file = file.ok_or("no model file given (see --help)")?;
+    if let Some(out) = &o.out {
+        cli::output_dir(out)?;
+    }
     Ok(o)
 }
 
 fn run(o: &Options) -> Result<(), Box<dyn std::error::Error>> {
     let model = OpenBfModel::read(&o.model_file, o.strictness).map_err(|e| {
-        if o.strictness == Strictness::Strict {
-            format!("{e}\n(run with --lenient to warn about it instead, as openBF ignores it)")
+        // --lenient applies to unknown keys and out-of-order inflow samples only
+        let text = e.to_string();
+        let lenient_helps = text.contains("unknown key") || text.contains("must increase strictly");
+        if o.strictness == Strictness::Strict && lenient_helps {
+            format!("{text}\n(run with --lenient to warn about it instead, as openBF ignores it)")
         } else {
-            e.to_string()
+            text
         }
     })?;
     for w in &model.warnings {
@@ -132,6 +138,26 @@ fn run(o: &Options) -> Result<(), Box<dyn std::error::Error>> {
     }
     let mut net = builder.build()?;
     let n = net.vessel_count();
+    // what the run's end needs, checked before the run
+    let out = o
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out/openbf").join(&model.project_name));
+    cli::output_dir(&out)?;
+    let selected: Vec<usize> = match &o.plot {
+        Some(names) => names
+            .iter()
+            .map(|s| {
+                net.vessel_index(s)
+                    .ok_or(format!("--plot: no vessel `{s}`"))
+            })
+            .collect::<Result<_, _>>()?,
+        None => {
+            let mut v = vec![0, n / 2, n - 1];
+            v.dedup();
+            v
+        }
+    };
     eprintln!(
         "{}: {n} vessels, {} junctions, {} DOFs",
         model.project_name,
@@ -168,11 +194,6 @@ fn run(o: &Options) -> Result<(), Box<dyn std::error::Error>> {
     let stages = 3.0; // SSP-RK3
     let ns_per_dof_stage = march_s * 1e9 / ((dof_steps(&net) - dof_steps0) * stages);
 
-    let out = o
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("out/openbf").join(&model.project_name));
-    std::fs::create_dir_all(&out)?;
     let probes = net.probes();
     for (i, name) in net.vessel_names().iter().enumerate() {
         let [inlet, mid, outlet] = [0, 1, 2].map(|k| &probes[3 * i + k]);
@@ -193,20 +214,6 @@ fn run(o: &Options) -> Result<(), Box<dyn std::error::Error>> {
             ],
         )?;
     }
-    let selected: Vec<usize> = match &o.plot {
-        Some(names) => names
-            .iter()
-            .map(|s| {
-                net.vessel_index(s)
-                    .ok_or(format!("--plot: no vessel `{s}`"))
-            })
-            .collect::<Result<_, _>>()?,
-        None => {
-            let mut v = vec![0, n / 2, n - 1];
-            v.dedup();
-            v
-        }
-    };
     let mids: Vec<_> = selected.iter().map(|&i| &probes[3 * i + 1]).collect();
     let svg = out.join("waveforms.svg");
     waveform_plot::plot_waveforms(&svg, &model.project_name, &mids)?;

@@ -93,6 +93,7 @@ fn parse() -> Result<Options, String> {
     if o.cases == 0 || o.compare == Some(0) || o.threads == Some(0) {
         return Err("--cases, --compare and --threads need at least 1".into());
     }
+    cli::output_dir(&o.out)?;
     Ok(o)
 }
 

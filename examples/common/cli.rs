@@ -28,6 +28,18 @@ pub fn or_exit<O>(parsed: Result<O, String>) -> O {
     })
 }
 
+/// Makes the output folder `dir` (and its parents) and writes and removes
+/// a probe file in it, so that an unusable `--out` (an existing file, a
+/// path below `/dev/null`, a folder without write permission) is an error
+/// naming the path before any work, not after the run.
+pub fn output_dir(dir: &std::path::Path) -> Result<(), String> {
+    let bad = |e: std::io::Error| format!("--out `{}`: cannot write there: {e}", dir.display());
+    std::fs::create_dir_all(dir).map_err(bad)?;
+    let probe = dir.join(".bloodflow1d-write-test");
+    std::fs::write(&probe, b"").map_err(bad)?;
+    std::fs::remove_file(&probe).map_err(bad)
+}
+
 /// A command line read flag by flag.
 pub struct Args<I> {
     args: I,

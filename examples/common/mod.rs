@@ -259,6 +259,7 @@ pub fn parse(
             "--quick: coarse mesh (and for marching a loose tolerance); results are NOT converged"
         );
     }
+    cli::output_dir(&o.out)?;
     Ok(o)
 }
 

@@ -410,6 +410,10 @@ impl<T: Real> PeriodicSpline<T> {
     }
 }
 
+/// The largest table file read, in bytes: 16 MiB, about a million
+/// samples (openBF's inflow tables are a few kilobytes).
+pub const MAX_TABLE_BYTES: u64 = 16 << 20;
+
 /// The shortest and longest period a table may have.
 const MIN_PERIOD: f64 = 1e-6;
 const MAX_PERIOD: f64 = 1e6;
@@ -446,11 +450,21 @@ pub struct Table {
 /// starting with `#` skipped), with the line number of each; the order of
 /// the times is not checked.
 pub fn read_table(path: &std::path::Path) -> Result<Table, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::InvalidInput {
+    let unreadable = |reason: String| Error::InvalidInput {
         path: path.display().to_string(),
         line: 0,
-        reason: format!("cannot be read: {e}"),
-    })?;
+        reason,
+    };
+    let size = std::fs::metadata(path)
+        .map_err(|e| unreadable(format!("cannot be read: {e}")))?
+        .len();
+    if size > MAX_TABLE_BYTES {
+        return Err(unreadable(format!(
+            "{size} bytes, more than the {MAX_TABLE_BYTES} a table may have"
+        )));
+    }
+    let text =
+        std::fs::read_to_string(path).map_err(|e| unreadable(format!("cannot be read: {e}")))?;
     let (mut t, mut y, mut lines) = (Vec::new(), Vec::new(), Vec::new());
     let bad = |line: usize, reason: String| Error::InvalidInput {
         path: path.display().to_string(),

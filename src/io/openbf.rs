@@ -83,6 +83,7 @@ use crate::boundary::BoundaryCondition;
 use crate::boundary::outlet::{Resistance, ThreeElementWindkessel};
 use crate::boundary::waveform::{PeriodicSpline, Table, read_table};
 use crate::error::Error;
+use crate::io::yaml_limits;
 use crate::network::junction::{JunctionCoupling, PressureContinuity};
 use crate::network::topology::{Topology, VesselEnd};
 use crate::numerics::ends::Side;
@@ -663,10 +664,27 @@ impl OpenBfModel {
     pub fn read(path: impl AsRef<Path>, strictness: Strictness) -> Result<Self, Error> {
         let path = path.as_ref();
         let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::InvalidInput {
+        let unreadable = |e: std::io::Error| Error::InvalidInput {
             path: shown.clone(),
             line: 0,
             reason: format!("cannot be read: {e}"),
+        };
+        let size = std::fs::metadata(path).map_err(unreadable)?.len();
+        if size > yaml_limits::MAX_YAML_BYTES {
+            return Err(Error::InvalidInput {
+                path: shown,
+                line: 0,
+                reason: format!(
+                    "{size} bytes, more than the {} a model file may have",
+                    yaml_limits::MAX_YAML_BYTES
+                ),
+            });
+        }
+        let text = std::fs::read_to_string(path).map_err(unreadable)?;
+        yaml_limits::check(&text).map_err(|(line, reason)| Error::InvalidInput {
+            path: shown.clone(),
+            line,
+            reason,
         })?;
         let doc: Value = serde_norway::from_str(&text).map_err(|e| Error::InvalidInput {
             path: shown.clone(),

@@ -12,6 +12,7 @@ mod common;
 mod network_common;
 
 mod boileau;
+mod fuzz;
 mod inputs;
 mod mass_balance;
 mod multirate;

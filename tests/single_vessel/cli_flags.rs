@@ -71,3 +71,62 @@ fn a_missing_value_and_an_unknown_flag_are_named() {
     assert_eq!(a.text().as_deref(), Ok("dir"));
     assert_eq!(a.next_flag(), None);
 }
+
+#[test]
+fn an_unusable_output_folder_is_named_before_any_work() {
+    let e = cli::output_dir(std::path::Path::new("/dev/null/x")).unwrap_err();
+    assert!(
+        e.starts_with("--out `/dev/null/x`: cannot write there"),
+        "{e}"
+    );
+    let file = std::env::temp_dir().join("bloodflow1d-cli-out-is-a-file");
+    std::fs::write(&file, "").unwrap();
+    let e = cli::output_dir(&file).unwrap_err();
+    assert!(e.contains(&*file.to_string_lossy()), "{e}");
+    let dir = std::env::temp_dir().join("bloodflow1d-cli-out/nested");
+    cli::output_dir(&dir).unwrap();
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        0,
+        "the probe is removed"
+    );
+}
+
+use proptest::prelude::*;
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    /// Any command line, read flag by flag with any reader: a value or a
+    /// message naming the flag, never a panic.
+    #[test]
+    fn any_command_line_reads_or_names_the_flag(
+        words in proptest::collection::vec(
+            proptest::prop_oneof![
+                proptest::sample::select(vec![
+                    "--elements", "--degree", "--cfl", "--out", "--model", "-5", "1e30",
+                    "99999999999999999999999", "nan", "inf", "", " ", "2.5", "+3", "0x10",
+                    "classical", "extended", "--", "-",
+                ]).prop_map(str::to_string),
+                ".{0,12}",
+            ],
+            0..8,
+        ),
+        readers in proptest::collection::vec(0u8..4, 8),
+    ) {
+        let mut a = cli::Args::new(words.clone().into_iter());
+        let mut k = 0;
+        while let Some(flag) = a.next_flag() {
+            let message = match readers[k % readers.len()] {
+                0 => a.count().err(),
+                1 => a.number().err(),
+                2 => a.text().err(),
+                _ => a.parsed::<ModelKind>().err(),
+            };
+            if let Some(m) = message {
+                proptest::prop_assert!(m.starts_with(flag.as_str()), "{} for {:?}", m, words);
+            }
+            k += 1;
+        }
+    }
+}
