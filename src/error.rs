@@ -324,6 +324,28 @@ pub enum Error {
         /// Residual before each iteration and after the last.
         history: Vec<f64>,
     },
+    /// Newton's method stopped on a round-off floor so high against the
+    /// problem's own time scale that the state cannot be trusted (see
+    /// [`UNTRUSTED_FLOOR`](crate::numerics::newton::UNTRUSTED_FLOOR)): the
+    /// discrete steady state is swamped by rounding, as on a mesh far too
+    /// coarse for the geometry or in a too short scalar type. The solver
+    /// keeps the state reached.
+    #[error(
+        "Newton stopped at residual {residual:e} on a round-off floor of {floor:e} (1/time), \
+         {rounding_units:e} rounding units of the state per wave step (a healthy solve has \
+         under 10): the state cannot be trusted; refine the mesh (a stenosis or taper on too \
+         few elements), raise the degree, or use f64"
+    )]
+    SteadyStateUntrusted {
+        /// Iterations taken.
+        iterations: usize,
+        /// The residual reached.
+        residual: f64,
+        /// The estimated round-off floor.
+        floor: f64,
+        /// floor × (the waves' step at CFL 1) / machine epsilon.
+        rounding_units: f64,
+    },
     /// The radial-momentum reconstruction did not converge.
     #[error(
         "radial momentum reconstruction at z = {z} did not converge: residual {residual:e} after {iterations} Newton iterations"

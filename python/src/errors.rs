@@ -289,6 +289,112 @@ fn describe(e: &Error) -> (Class, &'static str, Fields) {
             }
             (class, kind, f)
         }
+        Error::TooManyElements {
+            length,
+            element_length,
+            elements,
+            limit,
+        } => (
+            class!(ConfigurationError),
+            "TooManyElements",
+            vec![
+                ("length", (*length).into()),
+                ("element_length", (*element_length).into()),
+                ("elements", (*elements).into()),
+                ("limit", (*limit).into()),
+            ],
+        ),
+        Error::TooManyUnknowns { unknowns, limit } => (
+            class!(ConfigurationError),
+            "TooManyUnknowns",
+            vec![("unknowns", (*unknowns).into()), ("limit", (*limit).into())],
+        ),
+        Error::UnresolvedInitialState {
+            z,
+            area,
+            flow,
+            element,
+            elements,
+            degree,
+        } => (
+            class!(NumericalError),
+            "UnresolvedInitialState",
+            vec![
+                ("z", (*z).into()),
+                ("area", (*area).into()),
+                ("flow", (*flow).into()),
+                ("element", (*element).into()),
+                ("elements", (*elements).into()),
+                ("degree", (*degree).into()),
+            ],
+        ),
+        Error::InvalidDerivedQuantity { quantity, z, value } => (
+            class!(ConfigurationError),
+            "InvalidDerivedQuantity",
+            vec![
+                ("quantity", (*quantity).into()),
+                ("z", (*z).into()),
+                ("value", (*value).into()),
+            ],
+        ),
+        Error::InvalidEndStart {
+            side,
+            unknown,
+            value,
+        } => (
+            class!(ConfigurationError),
+            "InvalidEndStart",
+            vec![
+                ("side", (*side).into()),
+                ("unknown", unknown.clone().into()),
+                ("value", (*value).into()),
+            ],
+        ),
+        Error::StiffEnd {
+            side,
+            relaxation_time,
+            capped_step,
+            wave_step,
+        } => (
+            class!(ConfigurationError),
+            "StiffEnd",
+            vec![
+                ("side", (*side).into()),
+                ("relaxation_time", (*relaxation_time).into()),
+                ("capped_step", (*capped_step).into()),
+                ("wave_step", (*wave_step).into()),
+            ],
+        ),
+        Error::TimeStepCollapsed {
+            t,
+            dt,
+            floor,
+            cause,
+        } => (
+            class!(InvalidTimeStepError),
+            "TimeStepCollapsed",
+            vec![
+                ("t", (*t).into()),
+                ("dt", (*dt).into()),
+                ("floor", (*floor).into()),
+                ("cause", cause.clone().into()),
+            ],
+        ),
+        Error::SteadyStateUntrusted {
+            iterations,
+            residual,
+            floor,
+            rounding_units,
+        } => (
+            class!(NotConvergedError),
+            "SteadyStateUntrusted",
+            vec![
+                ("iterations", (*iterations).into()),
+                ("residual", (*residual).into()),
+                ("floor", (*floor).into()),
+                ("rounding_units", (*rounding_units).into()),
+            ],
+        ),
         // the crate's Error is non-exhaustive: a variant added there before
         // this list is raised as the base class with its message
         _ => (

@@ -127,3 +127,20 @@ def test_an_error_in_a_vessel_of_a_network_names_it_and_its_index():
     with pytest.raises(bf.ParameterError) as e:
         net.build()
     assert (e.value.vessel, e.value.vessel_index, e.value.parameter) == ("b", b, "degree")
+
+
+def test_a_mesh_beyond_the_limits_is_refused_before_allocating():
+    with pytest.raises(bf.ConfigurationError) as info:
+        paper_solver(elements=99_999_999_999)
+    e = info.value
+    assert e.kind == "TooManyElements"
+    assert e.fields["elements"] == 99_999_999_999.0 and e.fields["limit"] == 1_000_000
+
+
+def test_newton_refuses_a_state_swamped_by_rounding():
+    # the paper's 50 % case on 10 P1 elements: once `Ok` with p(0) = 142,766
+    solver = paper_solver(elements=10, degree=1)
+    with pytest.raises(bf.NotConvergedError) as info:
+        solver.steady()
+    assert info.value.kind == "SteadyStateUntrusted"
+    assert info.value.fields["rounding_units"] > 1e12

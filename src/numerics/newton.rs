@@ -151,10 +151,37 @@ impl Default for SteadySolver {
     }
 }
 
+/// The largest round-off floor a solve accepts, in rounding units of the
+/// state per wave step: floor × dt / ε, with dt the problem's stable step
+/// at CFL 1 for the waves of the state the solve started from and ε the
+/// scalar's machine epsilon. The paper's 50 % case has
+/// 3 to 5 on every mesh that resolves it, in f64 and f32 alike, and 1e12
+/// to 2e13 on 10 or 20 P1 elements and 10 P2 elements, where Newton used
+/// to return p(0) = 142,766 dyn/cm² (converged: 8,683) within its target.
+pub const UNTRUSTED_FLOOR: f64 = 1000.0;
+
+/// Which criterion accepted a Newton solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Verdict {
+    /// The residual fell below the tolerance.
+    Converged,
+    /// The residual fell below a multiple of the round-off floor, above
+    /// the tolerance (which the discretisation cannot resolve in this
+    /// scalar type); the floor is within [`UNTRUSTED_FLOOR`].
+    RoundOffFloor {
+        /// The estimated floor (1/time).
+        floor: f64,
+        /// The residual reached.
+        residual: f64,
+    },
+}
+
 /// What a Newton steady solve did.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub struct NewtonReport {
+    /// Which criterion accepted the state.
+    pub verdict: Verdict,
     /// Iterations taken.
     pub iterations: usize,
     /// Residual before each iteration and after the last.
@@ -429,6 +456,7 @@ impl SteadySolver {
         let mut u: Vec<T> = output.to_vec();
         let mut r = vec![T::zero(); len];
         let mut speed = problem.rhs(t, &u, &mut r)?;
+        let start_speed = speed;
         let mut res = problem.residual_norm(&u, speed, &r);
         let mut history = Vec::with_capacity(self.max_iterations + 1);
         history.push(res);
@@ -538,7 +566,29 @@ impl SteadySolver {
             history.push(res);
         };
         output.copy_from_slice(&u);
+        let verdict = if res <= self.tolerance {
+            Verdict::Converged
+        } else {
+            // the waves of the starting state: a state swamped by rounding
+            // can have absurd wave speeds of its own (1e16 cm/s where the
+            // throat's area fell to rounding)
+            let wave_step = problem.stable_time_step(T::one(), start_speed).as_f64();
+            let rounding_units = floor * wave_step / T::epsilon().as_f64();
+            if rounding_units.is_nan() || rounding_units > UNTRUSTED_FLOOR {
+                return Err(Error::SteadyStateUntrusted {
+                    iterations,
+                    residual: res,
+                    floor,
+                    rounding_units,
+                });
+            }
+            Verdict::RoundOffFloor {
+                floor,
+                residual: res,
+            }
+        };
         Ok(NewtonReport {
+            verdict,
             iterations,
             history,
             pseudo_time_steps: steps,

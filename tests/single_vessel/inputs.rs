@@ -314,3 +314,40 @@ fn a_closing_throat_stops_the_march_instead_of_crawling_on() {
         .unwrap_or_else(|| panic!("{cause}"));
     assert!((2.0..4.0).contains(&z), "{cause}");
 }
+
+/// Newton on the paper's 50 % case at N = 10, P1 once returned `Ok` at
+/// residual 1.4e2 (against a target of 2.6e2 from its round-off floor)
+/// with p(0) = 142,766 dyn/cm² (converged: 8,683): its floor is 2e13
+/// rounding units per wave step, which no trustworthy state has. Resolved
+/// meshes stay accepted, with the verdict saying by which criterion.
+#[test]
+fn newton_refuses_a_state_swamped_by_rounding() {
+    use bloodflow1d::numerics::newton::{UNTRUSTED_FLOOR, Verdict};
+    for (elements, degree) in [(10, 1), (20, 1), (10, 2)] {
+        let mut s = common::solvers::paper_solver(
+            ExtendedModel::new(cases::stenosis(0.5, 9.0)),
+            elements,
+            degree,
+        );
+        let e = SteadySolver::default()
+            .solve(&mut s)
+            .expect_err("untrusted");
+        let Error::SteadyStateUntrusted { rounding_units, .. } = e else {
+            panic!("N = {elements}, P{degree}: {e}")
+        };
+        assert!(rounding_units > 1e9 * UNTRUSTED_FLOOR, "{rounding_units:e}");
+        assert!(e.to_string().contains("refine the mesh"), "{e}");
+    }
+    let mut s =
+        common::solvers::paper_solver(ExtendedModel::new(cases::stenosis(0.5, 9.0)), 100, 2);
+    let report = SteadySolver::default().solve(&mut s).unwrap();
+    match report.verdict {
+        Verdict::Converged => assert!(report.residual <= report.tolerance),
+        Verdict::RoundOffFloor { floor, residual } => {
+            assert!(residual > report.tolerance && residual <= 10.0 * floor)
+        }
+    }
+    // the independent ODE integration's p(0) (docs/validation.md §2)
+    let p0 = s.evaluate(0.0).unwrap().pressure;
+    assert!((p0 / 8682.757405 - 1.0).abs() < 1e-3, "p(0) = {p0}");
+}
