@@ -18,6 +18,7 @@
 
 pub mod boundary;
 pub mod error;
+mod files;
 pub mod io;
 pub mod network;
 pub mod numerics;

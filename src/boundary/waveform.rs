@@ -450,21 +450,13 @@ pub struct Table {
 /// starting with `#` skipped), with the line number of each; the order of
 /// the times is not checked.
 pub fn read_table(path: &std::path::Path) -> Result<Table, Error> {
-    let unreadable = |reason: String| Error::InvalidInput {
-        path: path.display().to_string(),
-        line: 0,
-        reason,
-    };
-    let size = std::fs::metadata(path)
-        .map_err(|e| unreadable(format!("cannot be read: {e}")))?
-        .len();
-    if size > MAX_TABLE_BYTES {
-        return Err(unreadable(format!(
-            "{size} bytes, more than the {MAX_TABLE_BYTES} a table may have"
-        )));
-    }
-    let text =
-        std::fs::read_to_string(path).map_err(|e| unreadable(format!("cannot be read: {e}")))?;
+    let text = crate::files::read_bounded(path, MAX_TABLE_BYTES).map_err(|reason| {
+        Error::InvalidInput {
+            path: path.display().to_string(),
+            line: 0,
+            reason,
+        }
+    })?;
     let (mut t, mut y, mut lines) = (Vec::new(), Vec::new(), Vec::new());
     let bad = |line: usize, reason: String| Error::InvalidInput {
         path: path.display().to_string(),

@@ -664,23 +664,14 @@ impl OpenBfModel {
     pub fn read(path: impl AsRef<Path>, strictness: Strictness) -> Result<Self, Error> {
         let path = path.as_ref();
         let shown = path.display().to_string();
-        let unreadable = |e: std::io::Error| Error::InvalidInput {
-            path: shown.clone(),
-            line: 0,
-            reason: format!("cannot be read: {e}"),
-        };
-        let size = std::fs::metadata(path).map_err(unreadable)?.len();
-        if size > yaml_limits::MAX_YAML_BYTES {
-            return Err(Error::InvalidInput {
-                path: shown,
-                line: 0,
-                reason: format!(
-                    "{size} bytes, more than the {} a model file may have",
-                    yaml_limits::MAX_YAML_BYTES
-                ),
-            });
-        }
-        let text = std::fs::read_to_string(path).map_err(unreadable)?;
+        let text =
+            crate::files::read_bounded(path, yaml_limits::MAX_YAML_BYTES).map_err(|reason| {
+                Error::InvalidInput {
+                    path: shown.clone(),
+                    line: 0,
+                    reason,
+                }
+            })?;
         yaml_limits::check(&text).map_err(|(line, reason)| Error::InvalidInput {
             path: shown.clone(),
             line,
@@ -884,19 +875,27 @@ impl OpenBfModel {
             }
             if r1 == 0.0 && r2 == 0.0 {
                 return Err(bad(
-                    "`Cc` is given without a resistance: a Windkessel needs `R1` (and `R2`) > 0"
+                    "`Cc` is given without a resistance: a Windkessel needs `R1` > 0 (the \
+                     total, split at Z0) or `R2` > 0"
                         .into(),
                 ));
             }
             if r2 == 0.0 {
                 // R1 is the total resistance: Z0 in series with R1 - Z0
+                if r1 <= z0 {
+                    return Err(bad(format!(
+                        "`R1` = {r1:e} without `R2` is the total resistance, split into \
+                         Z0 = {z0:e} Pa s/m³ and R1 - Z0, which is not positive"
+                    )));
+                }
                 r2 = r1 - z0;
                 r1 = z0;
             }
             if r2 <= 0.0 {
+                // inlet_impedance_matching takes Z0 off the total
                 return Err(bad(format!(
-                    "the distal resistance R2 = {r2:e} is not positive (R1 = {r1:e}, Z0 = \
-                     {z0:e} Pa s/m³)"
+                    "the distal resistance R2 = {r2:e} is not positive (the total resistance \
+                     less Z0 = {z0:e} Pa s/m³)"
                 )));
             }
             return Ok(Box::new(
@@ -922,8 +921,8 @@ impl OpenBfModel {
             ));
         }
         Err(bad(
-            "no outlet keys: give `Rt` (a reflection coefficient), `R1` and `Cc` (a \
-             two-element Windkessel) or `R1`, `R2` and `Cc` (three elements)"
+            "no outlet keys: give `Rt` (a reflection coefficient), `R1` and `Cc` (R1 the \
+             total resistance, split at Z0) or `R1`, `R2` and `Cc` (three elements)"
                 .into(),
         ))
     }

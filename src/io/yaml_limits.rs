@@ -21,41 +21,102 @@ pub(crate) type Refusal = (usize, String);
 
 /// An error unless `text` is within [`MAX_YAML_DEPTH`] and has no anchor
 /// (`&name`) or alias (`*name`) outside quotes and comments. (The size is
-/// checked before the file is read.)
+/// checked before the file is read.) The scan errs on the safe side: it
+/// takes every `[` and `{` outside quotes for a flow collection and counts
+/// indentation inside flow collections too, so a pathological valid file
+/// may be refused, but no nesting the parser sees goes uncounted.
 pub(crate) fn check(text: &str) -> Result<(), Refusal> {
-    // indentation widths of the open block collections
-    let mut indents: Vec<usize> = Vec::new();
-    let mut flow = 0usize;
+    let mut scan = Scan::default();
     for (k, line) in text.lines().enumerate() {
-        let number = k + 1;
-        let content = strip_comment(line);
-        if content.trim().is_empty() {
-            continue;
+        scan.line(line, k + 1)?;
+    }
+    Ok(())
+}
+
+/// The scanner's state across lines: open block indentations, open flow
+/// collections, and the quote a multi-line scalar is in.
+#[derive(Default)]
+struct Scan {
+    indents: Vec<usize>,
+    flow: usize,
+    quote: Option<char>,
+}
+
+impl Scan {
+    fn line(&mut self, line: &str, number: usize) -> Result<(), Refusal> {
+        let chars: Vec<char> = line.chars().collect();
+        let indent = chars
+            .iter()
+            .take_while(|c| **c == ' ' || **c == '\t')
+            .count();
+        let blank = chars[indent..].is_empty() || (self.quote.is_none() && chars[indent] == '#');
+        if blank {
+            return Ok(());
         }
-        let indent = content.len() - content.trim_start_matches(' ').len();
-        if flow == 0 {
-            while indents.last().is_some_and(|&i| i >= indent) {
-                indents.pop();
+        if self.quote.is_none() {
+            while self.indents.last().is_some_and(|&i| i >= indent) {
+                self.indents.pop();
             }
-            indents.push(indent);
+            self.indents.push(indent);
         }
-        let rest = content.trim_start_matches(' ');
-        let dashes = count_entries(rest);
-        let mut depth_here = flow;
-        for (c, quoted) in unquoted(rest) {
-            if quoted {
-                continue;
-            }
-            match c {
-                '[' | '{' => {
-                    flow += 1;
-                    depth_here = depth_here.max(flow);
+        // `- ` and `? ` entries opened at the start of the line
+        let mut entries = 0;
+        let mut i = indent;
+        if self.quote.is_none() {
+            while i < chars.len()
+                && matches!(chars[i], '-' | '?')
+                && chars.get(i + 1).is_none_or(|c| *c == ' ' || *c == '\t')
+            {
+                entries += 1;
+                i += 1;
+                while i < chars.len() && (chars[i] == ' ' || chars[i] == '\t') {
+                    i += 1;
                 }
-                ']' | '}' => flow = flow.saturating_sub(1),
-                _ => {}
             }
         }
-        let depth = indents.len() + dashes + depth_here;
+        let mut deepest = self.flow;
+        let mut escaped = false;
+        for j in indent..chars.len() {
+            let c = chars[j];
+            let previous = if j == 0 { ' ' } else { chars[j - 1] };
+            let token_start = j == indent || matches!(previous, ' ' | '\t' | '[' | '{' | ',' | ':');
+            match self.quote {
+                Some('"') if escaped => escaped = false,
+                Some('"') if c == '\\' => escaped = true,
+                Some(q) if c == q => self.quote = None,
+                Some(_) => {}
+                None => match c {
+                    '#' if previous == ' ' || previous == '\t' => break,
+                    '"' | '\'' if token_start => self.quote = Some(c),
+                    '[' | '{' => {
+                        self.flow += 1;
+                        deepest = deepest.max(self.flow);
+                    }
+                    ']' | '}' => self.flow = self.flow.saturating_sub(1),
+                    '&' | '*' if token_start => {
+                        let named = chars
+                            .get(j + 1)
+                            .is_some_and(|n| n.is_alphanumeric() || *n == '_' || *n == '-');
+                        if named {
+                            let token: String = chars[j..]
+                                .iter()
+                                .take_while(|c| !c.is_whitespace() && !matches!(c, ',' | ']' | '}'))
+                                .collect();
+                            return Err((
+                                number,
+                                format!(
+                                    "`{token}`: YAML anchors and aliases are not read (model \
+                                     files do not need them, and their expansion is \
+                                     unbounded); write the values out"
+                                ),
+                            ));
+                        }
+                    }
+                    _ => {}
+                },
+            }
+        }
+        let depth = self.indents.len() + entries + deepest;
         if depth > MAX_YAML_DEPTH {
             return Err((
                 number,
@@ -65,89 +126,8 @@ pub(crate) fn check(text: &str) -> Result<(), Refusal> {
                 ),
             ));
         }
-        if let Some(token) = anchor_or_alias(rest) {
-            return Err((
-                number,
-                format!(
-                    "`{token}`: YAML anchors and aliases are not read (model files do not \
-                     need them, and their expansion is unbounded); write the values out"
-                ),
-            ));
-        }
+        Ok(())
     }
-    Ok(())
-}
-
-/// The line without a comment (a `#` at its start or after white space,
-/// outside quotes).
-fn strip_comment(line: &str) -> &str {
-    let mut previous = ' ';
-    for (i, (c, quoted)) in unquoted(line).enumerate() {
-        if c == '#' && !quoted && previous.is_whitespace() {
-            let byte = line.char_indices().nth(i).map_or(line.len(), |(b, _)| b);
-            return &line[..byte];
-        }
-        previous = c;
-    }
-    line
-}
-
-/// The `- ` sequence entries that open at the start of `rest`.
-fn count_entries(rest: &str) -> usize {
-    let mut n = 0;
-    let mut s = rest;
-    while let Some(tail) = s.strip_prefix('-') {
-        if tail.is_empty() || tail.starts_with(' ') {
-            n += 1;
-            s = tail.trim_start_matches(' ');
-        } else {
-            break;
-        }
-    }
-    n
-}
-
-/// The characters of a line, each with whether it is inside a quoted
-/// scalar (single or double quotes, with `\"` and `''` escapes).
-fn unquoted(line: &str) -> impl Iterator<Item = (char, bool)> + '_ {
-    let mut quote: Option<char> = None;
-    let mut escaped = false;
-    line.chars().map(move |c| {
-        let inside = quote.is_some();
-        match quote {
-            Some('"') if escaped => escaped = false,
-            Some('"') if c == '\\' => escaped = true,
-            Some(q) if c == q => quote = None,
-            None if c == '"' || c == '\'' => quote = Some(c),
-            _ => {}
-        }
-        (c, inside || quote.is_some())
-    })
-}
-
-/// The first anchor or alias token of a line: `&` or `*` where a node may
-/// start (the line's start, or after white space, `[`, `{` or `,`),
-/// followed by a name character, outside quotes.
-fn anchor_or_alias(rest: &str) -> Option<String> {
-    let chars: Vec<(char, bool)> = unquoted(rest).collect();
-    for (i, &(c, quoted)) in chars.iter().enumerate() {
-        if quoted || !(c == '&' || c == '*') {
-            continue;
-        }
-        let starts = i == 0 || matches!(chars[i - 1].0, ' ' | '\t' | '[' | '{' | ',');
-        let named = chars
-            .get(i + 1)
-            .is_some_and(|&(n, _)| n.is_alphanumeric() || n == '_' || n == '-');
-        if starts && named {
-            let token: String = chars[i..]
-                .iter()
-                .map(|&(c, _)| c)
-                .take_while(|c| !c.is_whitespace() && !matches!(c, ',' | ']' | '}'))
-                .collect();
-            return Some(token);
-        }
-    }
-    None
 }
 
 #[cfg(test)]
@@ -175,5 +155,20 @@ mod tests {
         assert!(reason.contains("`&a`"), "{reason}");
         assert!(check("a: [*x]\n").unwrap_err().1.contains("`*x`"));
         assert_eq!(check("a: \"quoted \\\" &x\"\n"), Ok(()));
+        // what once slipped through: a quote inside a word, `? ` keys, an
+        // alias after `:`, a quoted scalar over two lines, an unclosed `[`
+        assert!(check("a: [x'y, &b [*a, *a]]\n").is_err());
+        let deep_in_word = format!("a: [x'y, {}1{}]\n", "[".repeat(40), "]".repeat(40));
+        assert!(check(&deep_in_word).is_err());
+        assert!(check(&format!("{}x\n", "? ".repeat(40))).is_err());
+        assert!(check("a: {\"k\":*a}\n").is_err());
+        assert!(check("a: \"two\n  lines\" \nb: *c\n").is_err());
+        let mut frozen = String::from("label: a[\n");
+        for d in 1..40 {
+            frozen += &format!("{}b:\n", "  ".repeat(d));
+        }
+        assert!(check(&frozen).is_err());
+        // and what must still pass: apostrophes in words and comments
+        assert_eq!(check("label: Jane's vessel # it's *v2*\n"), Ok(()));
     }
 }

@@ -162,6 +162,7 @@ pub const UNTRUSTED_FLOOR: f64 = 1000.0;
 
 /// Which criterion accepted a Newton solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum Verdict {
     /// The residual fell below the tolerance.
     Converged,

@@ -336,7 +336,7 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
 
     /// An error unless the mesh and the model fit the limits, the
     /// builder's own or `network`'s.
-    fn check_limits(&self, network: Option<&Limits>) -> Result<(), Error> {
+    pub(crate) fn check_limits(&self, network: Option<&Limits>) -> Result<(), Error> {
         let limits = network
             .or(self.limits.as_ref())
             .copied()

@@ -86,25 +86,29 @@ impl Limits {
 /// How short a time step may get before a run stops with
 /// [`Error::TimeStepCollapsed`]: the stable step of an explicit scheme
 /// shrinks without bound when a state goes singular (a stenosis throat
-/// closing, a wave steepening into a shock) or an end relaxes too fast,
-/// and a run would crawl on forever
-/// ([`Simulation::set_step_floor`](crate::solver::Simulation::set_step_floor)).
+/// closing, a wave steepening into a shock), and a run would crawl on for
+/// ever ([`Simulation::set_step_floor`](crate::solver::Simulation::set_step_floor)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
 pub enum StepFloor<T> {
-    /// A fraction of the run's span: of t_end - t in `advance_to`, of the
-    /// period in `run_periodic`, of max_time - t in `run_to_steady` (the
-    /// default, 1e-10: a run of a hundred 1 s cycles stops at steps
-    /// below 1e-8 s, a thousandth of the step of a 0.1 mm P6 mesh of a
-    /// 10 m/s wave). Single steps (`step`, `advance_steps`) have no span
-    /// and are not checked. The last step of `advance_to`, shortened to
-    /// land on t_end, is not checked either.
+    /// Below both the given fraction of the run's span (t_end - t in
+    /// `advance_to`, the period in `run_periodic`, max_time - t in
+    /// `run_to_steady`) and [`COLLAPSE`] times the run's first step: a
+    /// step that has collapsed a millionfold within a run that it could
+    /// not finish in ten billion steps. The default fraction is 1e-10.
+    /// Single steps (`step`, `advance_steps`) belong to no run and are
+    /// not checked.
     RelativeToRun(T),
-    /// A step in the model's time unit, checked on every step.
+    /// Below a step in the model's time unit, on every step.
     Absolute(T),
     /// No floor.
     Off,
 }
+
+/// How far a run's step may fall below its first step before
+/// [`StepFloor::RelativeToRun`] stops it (if it is also below its
+/// fraction of the span).
+pub const COLLAPSE: f64 = 1e-6;
 
 impl<T: crate::Real> Default for StepFloor<T> {
     fn default() -> Self {
@@ -129,11 +133,12 @@ impl<T: crate::Real> StepFloor<T> {
         .map(drop)
     }
 
-    /// The floor for a run of the given span (None: single steps).
-    pub fn for_span(self, span: Option<T>) -> T {
-        match (self, span) {
-            (StepFloor::RelativeToRun(r), Some(s)) => r * s,
-            (StepFloor::Absolute(dt), _) => dt,
+    /// The floor in a run of the given span whose first step was
+    /// `first_step` (both None: single steps).
+    pub fn for_run(self, span: Option<T>, first_step: Option<T>) -> T {
+        match (self, span, first_step) {
+            (StepFloor::RelativeToRun(r), Some(s), Some(d)) => (r * s).min(T::of(COLLAPSE) * d),
+            (StepFloor::Absolute(dt), _, _) => dt,
             _ => T::zero(),
         }
     }

@@ -322,6 +322,14 @@ impl<T: Real, M: Model<T>, F: NumericalFlux<T, M>, S: SourceDiscretization<T, M>
             |x| x > 0.0,
         )?;
         let topology = Topology::new(n, self.junctions)?;
+        for (i, (name, b)) in self.vessels.iter().enumerate() {
+            b.check_limits(Some(&self.limits))
+                .map_err(|e| Error::InVessel {
+                    vessel: name.clone(),
+                    index: Some(i),
+                    source: Box::new(e),
+                })?;
+        }
         let unknowns: f64 = self.vessels.iter().map(|(_, b)| b.planned_unknowns()).sum();
         self.limits.check_unknowns(unknowns)?;
         let mut names = Vec::with_capacity(n);

@@ -299,8 +299,10 @@ pub struct Simulation<T: Real, D> {
     probes: Vec<TimeSeries<T>>,
     probe_vessels: Vec<usize>,
     floor: StepFloor<T>,
-    /// The span of the run going on (see [`StepFloor::RelativeToRun`]).
+    /// The span of the run going on and its first step (see
+    /// [`StepFloor::RelativeToRun`]).
     run_span: Option<T>,
+    run_first_step: Option<T>,
 }
 
 impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
@@ -330,6 +332,7 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
             probe_vessels: Vec::new(),
             floor: StepFloor::default(),
             run_span: None,
+            run_first_step: None,
         })
     }
 
@@ -371,8 +374,10 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
 
     /// How short a step may get before a run stops with
     /// [`Error::TimeStepCollapsed`] (default
-    /// [`StepFloor::RelativeToRun`]`(1e-10)`); an error if the fraction or
-    /// step is not positive and finite.
+    /// [`StepFloor::RelativeToRun`]`(1e-10)`: below 1e-10 of the run's span
+    /// and a millionth of its first step); an error if the fraction or step
+    /// is not positive and finite. The last step of `advance_to`,
+    /// shortened to land on t_end, is never checked.
     ///
     /// ```
     /// use bloodflow1d::prelude::*;
@@ -749,8 +754,11 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
         if !self.probes.is_empty() {
             self.record()?;
         }
-        let floor = self.floor.for_span(self.run_span);
         let shortened = max_dt.is_some_and(|m| taken.dt >= m);
+        if self.run_span.is_some() && self.run_first_step.is_none() {
+            self.run_first_step = Some(taken.dt);
+        }
+        let floor = self.floor.for_run(self.run_span, self.run_first_step);
         if taken.dt < floor && !shortened {
             return Err(Error::TimeStepCollapsed {
                 t: self.t.as_f64(),
@@ -881,9 +889,9 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
             |x| x > T::zero(),
         )?;
         check("max_time", criterion.max_time, "a finite time", |_| true)?;
-        self.run_span = Some(criterion.max_time - self.time());
+        self.set_run_span(Some(criterion.max_time - self.time()));
         let result = self.march_to_steady(criterion, observer);
-        self.run_span = None;
+        self.set_run_span(None);
         result
     }
 
@@ -1026,6 +1034,7 @@ impl<T: Real, D: VesselSystem<T>> Marching<T> for Simulation<T, D> {
     }
     fn set_run_span(&mut self, span: Option<T>) {
         self.run_span = span;
+        self.run_first_step = None;
     }
     fn probe_pressures(&self, out: &mut [T]) -> Result<(), Error> {
         for (k, o) in out.iter_mut().enumerate() {

@@ -300,7 +300,7 @@ fn fuzz(
             });
         }
     }
-    std::fs::write(dir.join(name), text).unwrap();
+    std::fs::remove_dir_all(dir).unwrap();
     println!("{name}: {reached:?}");
     reached
 }
@@ -308,6 +308,9 @@ fn fuzz(
 /// The fuzz reaches every stage: most mutants are errors, but some must
 /// read, build and step, or the mutants test nothing beyond the parser.
 fn assert_reaches_every_stage(r: Reached) {
+    if r.mutants == 0 {
+        return;
+    }
     let share = |n: usize| n as f64 / (2 * r.mutants) as f64;
     assert!(
         share(r.read) > 0.05 && share(r.built) > 0.03 && share(r.stepped) > 0.03,
@@ -326,7 +329,7 @@ fn shipped(names: &[&'static str]) -> Vec<(&'static str, String)> {
 fn mutants_of_the_yaml_models_are_typed_errors_or_usable_models() {
     let count = env_number("BLOODFLOW1D_FUZZ_MUTANTS", 2000);
     let seed = env_number("BLOODFLOW1D_FUZZ_SEED", 25);
-    let dir = std::env::temp_dir().join("bloodflow1d-fuzz-yaml");
+    let dir = std::env::temp_dir().join(format!("bloodflow1d-fuzz-yaml-{}", std::process::id()));
     // ibif (three vessels, Windkessels) and cca (one vessel), in turn
     let ibif = shipped(&["ibif.yaml", "ibif_inlet.dat"]);
     let r = fuzz(
@@ -347,7 +350,7 @@ fn mutants_of_the_yaml_models_are_typed_errors_or_usable_models() {
 fn mutants_of_the_inflow_tables_are_typed_errors_or_usable_tables() {
     let count = env_number("BLOODFLOW1D_FUZZ_MUTANTS", 2000);
     let seed = env_number("BLOODFLOW1D_FUZZ_SEED", 25);
-    let dir = std::env::temp_dir().join("bloodflow1d-fuzz-dat");
+    let dir = std::env::temp_dir().join(format!("bloodflow1d-fuzz-dat-{}", std::process::id()));
     let ibif = shipped(&["ibif.yaml", "ibif_inlet.dat"]);
     let r = fuzz(&dir.join("ibif"), &ibif, 1, "ibif.yaml", seed + 2, count);
     assert_reaches_every_stage(r);

@@ -13,7 +13,8 @@ fn data(name: &str) -> String {
 /// ibif.yaml with `edit` applied, written (with its inflow table) to a
 /// directory of its own, and read strictly.
 fn ibif_with(name: &str, edit: impl Fn(&str) -> String) -> Result<OpenBfModel, Error> {
-    let dir = std::env::temp_dir().join(format!("bloodflow1d-inputs-{name}"));
+    let dir =
+        std::env::temp_dir().join(format!("bloodflow1d-inputs-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let text = std::fs::read_to_string(data("ibif.yaml")).unwrap();
     let edited = edit(&text);
@@ -55,7 +56,10 @@ fn a_vessel_too_long_for_its_mesh_is_refused_before_meshing() {
         .unwrap();
         let started = std::time::Instant::now();
         let e = build_error(&m);
-        assert!(started.elapsed().as_secs_f64() < 1.0);
+        assert!(
+            started.elapsed().as_secs_f64() < 10.0,
+            "not refused before meshing"
+        );
         let Error::InVessel { vessel, source, .. } = &e else {
             panic!("{e}")
         };

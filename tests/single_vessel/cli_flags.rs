@@ -79,11 +79,15 @@ fn an_unusable_output_folder_is_named_before_any_work() {
         e.starts_with("--out `/dev/null/x`: cannot write there"),
         "{e}"
     );
-    let file = std::env::temp_dir().join("bloodflow1d-cli-out-is-a-file");
+    let file = std::env::temp_dir().join(format!(
+        "bloodflow1d-cli-out-is-a-file-{}",
+        std::process::id()
+    ));
     std::fs::write(&file, "").unwrap();
     let e = cli::output_dir(&file).unwrap_err();
     assert!(e.contains(&*file.to_string_lossy()), "{e}");
-    let dir = std::env::temp_dir().join("bloodflow1d-cli-out/nested");
+    let dir =
+        std::env::temp_dir().join(format!("bloodflow1d-cli-out-{}/nested", std::process::id()));
     cli::output_dir(&dir).unwrap();
     assert_eq!(
         std::fs::read_dir(&dir).unwrap().count(),

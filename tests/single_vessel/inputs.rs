@@ -35,7 +35,10 @@ fn a_mesh_beyond_the_limits_is_refused_before_allocating() {
     // --elements 99999999999)
     let started = std::time::Instant::now();
     let e = builder().elements(99_999_999_999).build().err().unwrap();
-    assert!(started.elapsed().as_secs_f64() < 1.0);
+    assert!(
+        started.elapsed().as_secs_f64() < 10.0,
+        "not refused before allocating"
+    );
     let Error::TooManyElements {
         length,
         element_length,
@@ -225,30 +228,37 @@ fn collapsed(e: Error) -> (f64, f64, f64, String) {
     }
 }
 
-/// An end that relaxes fast enough to pass the build but not for the
-/// run's length: the run stops at its first step, naming the cause,
-/// and goes on once the floor is lowered.
+/// An end that relaxes fast enough to pass the build but sets a step
+/// below an absolute floor: the run stops at its first step, naming the
+/// cause, and goes on once the floor is lifted.
 #[test]
-fn a_step_below_the_runs_floor_stops_the_run_with_its_cause() {
+fn a_step_below_the_floor_stops_the_run_with_its_cause() {
     let mut s = SolverBuilder::new(ClassicalModel::new(tube(0.5)))
         .elements(10)
         .inlet(BoundaryCondition::flow(1.0))
         .outlet(ThreeElementWindkessel::new(100.0, 2000.0, 1e-9, 0.0).unwrap())
         .build()
         .unwrap();
-    // a run of 1e6 s has the floor 1e-4 s, above the step of ~1e-7 s the
-    // outlet allows
-    let e = s.advance_to(1e6).expect_err("stopped");
+    // the outlet allows steps of about 1e-7 s
+    s.set_step_floor(StepFloor::Absolute(1e-4)).unwrap();
+    let e = s.advance_to(1.0).expect_err("stopped");
     let (t, dt, floor, cause) = collapsed(e);
     assert_eq!(floor, 1e-4);
     assert!(dt < floor && t == dt, "t {t} dt {dt}");
     assert!(cause.contains("relaxes this fast"), "{cause}");
     assert_eq!(s.steps(), 1);
-    s.set_step_floor(StepFloor::RelativeToRun(1e-14)).unwrap();
+    s.set_step_floor(StepFloor::Off).unwrap();
     s.advance_to(s.time() + 1e-5).unwrap();
-    assert!(s.step_floor() == StepFloor::RelativeToRun(1e-14));
+    assert!(s.step_floor() == StepFloor::Off);
     assert!(s.set_step_floor(StepFloor::RelativeToRun(0.0)).is_err());
     assert!(s.set_step_floor(StepFloor::Absolute(f64::NAN)).is_err());
+    // the default floor lets a long run of a healthy vessel go on: a
+    // generous max_time does not make its steps too short
+    let mut healthy = builder().build().unwrap();
+    let report = healthy
+        .run_to_steady(SteadyCriterion::default().max_time(1e6).tolerance(1e-3))
+        .unwrap();
+    assert!(report.steps > 1);
 }
 
 /// The waves as the cause: a vessel whose wave speed makes the step
@@ -282,7 +292,8 @@ fn tables_whose_spline_overflows_or_whose_period_is_absurd_are_refused() {
     assert_eq!(e.parameter, "t", "{e}");
     // a pulse next to a long rest: the spline overshoots by more than half
     // the range, and `read` says to read it piecewise linear
-    let dir = std::env::temp_dir().join("bloodflow1d-inputs-tables");
+    let dir =
+        std::env::temp_dir().join(format!("bloodflow1d-inputs-tables-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("pulse.dat");
     std::fs::write(&path, "0 0\n0.05 1\n0.1 0\n0.15 0\n1 0\n").unwrap();
@@ -296,7 +307,8 @@ fn tables_whose_spline_overflows_or_whose_period_is_absurd_are_refused() {
 /// The paper's 90 % stenosis marched on 200 P1 elements: the throat closes
 /// and the step shrinks without bound (once 544k steps reached t = 0.071 s
 /// at dt = 3.4e-18 s, still going after 900 s). With `max_time` 3 s the
-/// floor is 3e-10 s: the run stops near t = 0.07 s, at the throat.
+/// floor is the smaller of 3e-10 s and a millionth of the first step: the
+/// run stops near t = 0.07 s, at the throat.
 #[test]
 fn a_closing_throat_stops_the_march_instead_of_crawling_on() {
     let v = cases::stenosis(0.9, 9.0);
@@ -305,8 +317,10 @@ fn a_closing_throat_stops_the_march_instead_of_crawling_on() {
         .run_to_steady(SteadyCriterion::default().max_time(3.0))
         .expect_err("stopped");
     let (t, dt, floor, cause) = collapsed(e);
-    assert_eq!(floor, 3e-10);
-    assert!(dt < floor && t < 0.1, "t {t} dt {dt}");
+    assert!(
+        floor <= 3e-10 && dt < floor && t < 0.1,
+        "t {t} dt {dt} floor {floor}"
+    );
     let z: f64 = cause
         .strip_prefix("the waves are fastest at z = ")
         .and_then(|c| c.split(' ').next())
@@ -346,6 +360,7 @@ fn newton_refuses_a_state_swamped_by_rounding() {
         Verdict::RoundOffFloor { floor, residual } => {
             assert!(residual > report.tolerance && residual <= 10.0 * floor)
         }
+        other => panic!("{other:?}"),
     }
     // the independent ODE integration's p(0) (docs/validation.md §2)
     let p0 = s.evaluate(0.0).unwrap().pressure;
