@@ -209,15 +209,7 @@ where
             }
         }
         let op = &self.operator;
-        let mut speed = T::zero();
-        for e in 0..op.mesh().elements() {
-            let (left, right) = op.element_traces(u, e);
-            let points = [&op.node_points()[e], &op.node_points_from_left()[e + 1]];
-            for (v, p) in [left, right].iter().zip(points) {
-                let [a, b] = op.law().eigenvalues(v, p);
-                speed = speed.max(a.abs()).max(b.abs());
-            }
-        }
+        let speed = op.fastest_end_state(u).map_or(T::zero(), |(_, _, s)| s);
         // both steps scale with the CFL number: compare them at 1
         let wave_step = op.stable_time_step(T::one(), speed);
         for (k, side) in Side::BOTH.into_iter().enumerate() {

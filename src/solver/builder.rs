@@ -505,21 +505,13 @@ where
         elements: ne,
         degree,
     };
+    if let Some((e, z, v, _)) = op
+        .end_states(u)
+        .find(|(_, _, v, p)| !op.law().is_admissible(v, p))
+    {
+        return Err(bad(e, z, v));
+    }
     for e in 0..ne {
-        let (left, right) = op.element_traces(u, e);
-        let ends = [
-            (mesh.nodes()[e], left, &op.node_points()[e]),
-            (
-                mesh.nodes()[e + 1],
-                right,
-                &op.node_points_from_left()[e + 1],
-            ),
-        ];
-        for (z, v, p) in ends {
-            if !op.law().is_admissible(&v, p) {
-                return Err(bad(e, z, v));
-            }
-        }
         for (q, &x) in xi.iter().enumerate() {
             let (v, _) = op.evaluate_in(u, e, T::of(x));
             if !op

@@ -782,24 +782,11 @@ impl<T: Real, D: VesselSystem<T>> Simulation<T, D> {
         let mut fastest: Option<(T, usize, T, State<T>, T)> = None;
         for i in 0..self.vessel_count() {
             let v = self.vessel_unchecked(i);
-            let (op, u) = (v.operator(), v.coefficients());
-            for e in 0..op.mesh().elements() {
-                let (left, right) = op.element_traces(u, e);
-                let nodes = [
-                    (op.mesh().nodes()[e], left, &op.node_points()[e]),
-                    (
-                        op.mesh().nodes()[e + 1],
-                        right,
-                        &op.node_points_from_left()[e + 1],
-                    ),
-                ];
-                for (z, s, p) in nodes {
-                    let [a, b] = op.law().eigenvalues(&s, p);
-                    let speed = a.abs().max(b.abs());
-                    let step = op.stable_time_step(cfl, speed);
-                    if fastest.is_none_or(|f| step < f.0) {
-                        fastest = Some((step, i, z, s, speed));
-                    }
+            let op = v.operator();
+            if let Some((z, s, speed)) = op.fastest_end_state(v.coefficients()) {
+                let step = op.stable_time_step(cfl, speed);
+                if fastest.is_none_or(|f| step < f.0) {
+                    fastest = Some((step, i, z, s, speed));
                 }
             }
         }

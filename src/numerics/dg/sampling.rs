@@ -24,6 +24,39 @@ impl<T: Real, L: BalanceLaw<T>, F: NumericalFlux<T, L>, S: SourceDiscretization<
         (left, right)
     }
 
+    /// Every element end's state of `u` with its position and the law's
+    /// coefficients there (the right limit at a breakpoint for an
+    /// element's left end, the left limit for its right end), element by
+    /// element: (element, z, u_h, point).
+    pub fn end_states<'a>(
+        &'a self,
+        u: &'a [T],
+    ) -> impl Iterator<Item = (usize, T, State<T>, &'a L::Point)> + 'a {
+        let nodes = self.mesh.nodes();
+        (0..self.mesh.elements()).flat_map(move |e| {
+            let (left, right) = self.element_traces(u, e);
+            [
+                (e, nodes[e], left, &self.node_points()[e]),
+                (e, nodes[e + 1], right, &self.node_points_from_left()[e + 1]),
+            ]
+        })
+    }
+
+    /// The element end of `u` where the waves are fastest: (z, u_h, the
+    /// largest |λ| there), None for an empty mesh.
+    pub fn fastest_end_state(&self, u: &[T]) -> Option<(T, State<T>, T)> {
+        self.end_states(u)
+            .map(|(_, z, v, p)| {
+                let [a, b] = self.law().eigenvalues(&v, p);
+                (z, v, a.abs().max(b.abs()))
+            })
+            .fold(None, |best: Option<(T, State<T>, T)>, c| match best {
+                Some(b) if c.2 > b.2 => Some(c),
+                Some(b) => Some(b),
+                None => Some(c),
+            })
+    }
+
     /// The trace of the discrete solution `u` at one end, as the end
     /// conditions see it: u_h there, plus u*_e - w_e with the well-balanced
     /// scheme (the end element's fitted steady state; if no member fits,
